@@ -1,0 +1,8 @@
+//! TrainTrack: the coupled train-track vibration model of "Two-way Hertzian spring in numerical
+//! analysis of coupled train-track system vibrations", shipped as an FMI 2.0 Co-Simulation FMU.
+//!
+//! - [`model`]: the physics (track FEM, vehicles, contact, Newmark, solvers); no FMI in it.
+//! - `fmi2`: the generic FMI 2.0 Co-Simulation layer (C API, state machine, logging).
+//! - `traintrack`: the one seam, mapping value references to the model.
+
+pub mod model;

@@ -1,0 +1,368 @@
+//! Every model input with its default (model.md sections 2-5) and its validation.
+//!
+//! A `Config` that passed [`Config::validate`] builds a [`crate::model::Simulation`];
+//! nothing downstream re-checks these invariants.
+
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// Wheel-rail contact law (the FMU's `contact` enumeration, 1-based there).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ContactModel {
+    TwoWayHertz = 1,
+    Rigid = 2,
+    OneWayHertz = 3,
+    NonlinearHertz = 4,
+}
+
+impl ContactModel {
+    pub fn from_index(i: i64) -> Option<Self> {
+        match i {
+            1 => Some(Self::TwoWayHertz),
+            2 => Some(Self::Rigid),
+            3 => Some(Self::OneWayHertz),
+            4 => Some(Self::NonlinearHertz),
+            _ => None,
+        }
+    }
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::TwoWayHertz => "two-way Hertz",
+            Self::Rigid => "rigid",
+            Self::OneWayHertz => "one-way Hertz",
+            Self::NonlinearHertz => "nonlinear Hertz",
+        }
+    }
+}
+
+/// Boundary conditions at x = 0 and x = L.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum TrackEnds {
+    SimplySupported = 1,
+    Clamped = 2,
+}
+
+impl TrackEnds {
+    pub fn from_index(i: i64) -> Option<Self> {
+        match i {
+            1 => Some(Self::SimplySupported),
+            2 => Some(Self::Clamped),
+            _ => None,
+        }
+    }
+}
+
+/// Which linear solver advances the Newmark step. Both give the same trajectory;
+/// `Reference` assembles and factors the whole system every step (for tests and benchmarks).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum SolverKind {
+    Fast,
+    Reference,
+}
+
+/// Euler-Bernoulli beam on a viscoelastic Winkler foundation (both rails together).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrackConfig {
+    /// Length L of the compliant section, m.
+    pub length: f64,
+    /// Number of equal Hermite elements.
+    pub elements: usize,
+    /// Bending stiffness EI, N m^2.
+    pub ei: f64,
+    /// Mass per length m, kg/m.
+    pub mass: f64,
+    /// Foundation stiffness k, N/m^2.
+    pub k: f64,
+    /// Foundation damping c, N s/m^2.
+    pub c: f64,
+    /// Rail retardation time mu, s (damping mu EI w'''').
+    pub mu: f64,
+    pub ends: TrackEnds,
+}
+
+impl Default for TrackConfig {
+    fn default() -> Self {
+        Self {
+            length: 100.0,
+            elements: 200,
+            ei: 1.2831e7,
+            mass: 121.0,
+            k: 1.1e8,
+            c: 2.8667e5,
+            mu: 2.1e-5,
+            ends: TrackEnds::SimplySupported,
+        }
+    }
+}
+
+/// One 10-DOF vehicle (Shinkansen data, model.md section 3).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct VehicleConfig {
+    /// Body mass Mc, kg.
+    pub mc: f64,
+    /// Body pitch inertia Jc, kg m^2.
+    pub jc: f64,
+    /// Bogie mass Mt, kg.
+    pub mt: f64,
+    /// Bogie pitch inertia Jt, kg m^2.
+    pub jt: f64,
+    /// Wheelset mass Mw, kg.
+    pub mw: f64,
+    /// Primary stiffness per axle k1, N/m.
+    pub k1: f64,
+    /// Primary damping per axle c1, N s/m.
+    pub c1: f64,
+    /// Secondary stiffness per bogie k2, N/m.
+    pub k2: f64,
+    /// Secondary damping per bogie c2, N s/m.
+    pub c2: f64,
+    /// Half distance between bogie centres a, m.
+    pub a: f64,
+    /// Half wheelbase of a bogie b, m.
+    pub b: f64,
+    /// Vehicle length (coupling pitch), m.
+    pub length: f64,
+}
+
+impl Default for VehicleConfig {
+    fn default() -> Self {
+        Self {
+            mc: 41_750.0,
+            jc: 2.08e6,
+            mt: 3_040.0,
+            jt: 3_930.0,
+            mw: 1_780.0,
+            k1: 1.18e6,
+            c1: 3.92e4,
+            k2: 5.30e5,
+            c2: 9.02e4,
+            a: 8.75,
+            b: 1.25,
+            length: 25.0,
+        }
+    }
+}
+
+/// The whole model input.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Config {
+    /// Train speed v, m/s.
+    pub speed: f64,
+    pub contact: ContactModel,
+    /// Linear Hertz stiffness kH, N/m.
+    pub kh: f64,
+    /// Number of vehicles N_v (0 = bare track).
+    pub vehicles: usize,
+    /// Train front position at t = 0, m.
+    pub x0: f64,
+    pub track: TrackConfig,
+    pub vehicle: VehicleConfig,
+    /// Internal Newmark step, s.
+    pub dt: f64,
+    /// Track probe positions, m.
+    pub probes: [f64; 3],
+    /// Gravity g, m/s^2 (static axle load Q = g (Mc/4 + Mt/2 + Mw)).
+    pub gravity: f64,
+    pub solver: SolverKind,
+    /// Constant extra forces moving with the train (no vehicle): (distance behind the front, N).
+    /// Used for the moving-load oracles; empty for a train.
+    pub moving_forces: Vec<(f64, f64)>,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Self {
+            speed: 30.0,
+            contact: ContactModel::TwoWayHertz,
+            kh: 1.4e8,
+            vehicles: 8,
+            x0: 0.0,
+            track: TrackConfig::default(),
+            vehicle: VehicleConfig::default(),
+            dt: 1e-4,
+            probes: [25.0, 50.0, 75.0],
+            gravity: 9.81,
+            solver: SolverKind::Fast,
+            moving_forces: Vec::new(),
+        }
+    }
+}
+
+/// A rejected input: which field, what value, what was expected.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConfigError {
+    pub field: String,
+    pub value: String,
+    pub expected: String,
+}
+
+impl fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "invalid {} = {}: expected {}", self.field, self.value, self.expected)
+    }
+}
+
+impl std::error::Error for ConfigError {}
+
+fn reject(field: &str, value: impl fmt::Display, expected: &str) -> ConfigError {
+    ConfigError { field: field.into(), value: value.to_string(), expected: expected.into() }
+}
+
+fn positive(field: &str, x: f64) -> Result<(), ConfigError> {
+    if x.is_finite() && x > 0.0 {
+        Ok(())
+    } else {
+        Err(reject(field, x, "a finite number > 0"))
+    }
+}
+
+fn non_negative(field: &str, x: f64) -> Result<(), ConfigError> {
+    if x.is_finite() && x >= 0.0 {
+        Ok(())
+    } else {
+        Err(reject(field, x, "a finite number >= 0"))
+    }
+}
+
+fn finite(field: &str, x: f64) -> Result<(), ConfigError> {
+    if x.is_finite() {
+        Ok(())
+    } else {
+        Err(reject(field, x, "a finite number"))
+    }
+}
+
+/// Upper limits that keep one instance within memory and time a host can afford.
+pub const MAX_ELEMENTS: usize = 20_000;
+pub const MAX_VEHICLES: usize = 64;
+
+impl Config {
+    /// Checks every field; the first bad one is reported.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        non_negative("speed", self.speed)?;
+        self.validate_contact()?;
+        if self.vehicles > MAX_VEHICLES {
+            return Err(reject("vehicles", self.vehicles, &format!("0..={MAX_VEHICLES}")));
+        }
+        finite("train.x0", self.x0)?;
+        self.validate_track()?;
+        self.validate_vehicle()?;
+        positive("solver.dt", self.dt)?;
+        if self.dt > 0.1 {
+            return Err(reject("solver.dt", self.dt, "at most 0.1 s"));
+        }
+        positive("gravity", self.gravity)?;
+        for (i, &x) in self.probes.iter().enumerate() {
+            let field = format!("probe[{}].x", i + 1);
+            finite(&field, x)?;
+            if !(0.0..=self.track.length).contains(&x) {
+                return Err(reject(&field, x, &format!("a position on the track, 0..={}", self.track.length)));
+            }
+        }
+        for (i, &(d, p)) in self.moving_forces.iter().enumerate() {
+            finite(&format!("moving_forces[{i}].distance"), d)?;
+            finite(&format!("moving_forces[{i}].force"), p)?;
+        }
+        Ok(())
+    }
+
+    fn validate_contact(&self) -> Result<(), ConfigError> {
+        match self.contact {
+            ContactModel::TwoWayHertz | ContactModel::Rigid => {}
+            other => {
+                return Err(reject(
+                    "contact",
+                    format!("{} ({})", other as i32, other.name()),
+                    "1 (two-way Hertz) or 2 (rigid); the one-way and nonlinear laws are not implemented yet",
+                ))
+            }
+        }
+        positive("kH", self.kh)
+    }
+
+    fn validate_track(&self) -> Result<(), ConfigError> {
+        let t = &self.track;
+        positive("track.length", t.length)?;
+        if t.elements < 2 || t.elements > MAX_ELEMENTS {
+            return Err(reject("track.elements", t.elements, &format!("2..={MAX_ELEMENTS}")));
+        }
+        positive("track.EI", t.ei)?;
+        positive("track.m", t.mass)?;
+        positive("track.k", t.k)?;
+        non_negative("track.c", t.c)?;
+        non_negative("track.mu", t.mu)
+    }
+
+    fn validate_vehicle(&self) -> Result<(), ConfigError> {
+        let v = &self.vehicle;
+        for (name, x) in [
+            ("vehicle.Mc", v.mc),
+            ("vehicle.Jc", v.jc),
+            ("vehicle.Mt", v.mt),
+            ("vehicle.Jt", v.jt),
+            ("vehicle.Mw", v.mw),
+            ("vehicle.k1", v.k1),
+            ("vehicle.k2", v.k2),
+            ("vehicle.a", v.a),
+            ("vehicle.b", v.b),
+            ("vehicle.length", v.length),
+        ] {
+            positive(name, x)?;
+        }
+        non_negative("vehicle.c1", v.c1)?;
+        non_negative("vehicle.c2", v.c2)?;
+        if v.b >= v.a {
+            return Err(reject("vehicle.b", v.b, &format!("less than vehicle.a = {}", v.a)));
+        }
+        if v.a + v.b > v.length / 2.0 {
+            return Err(reject(
+                "vehicle.a",
+                v.a,
+                &format!("a + b <= vehicle.length / 2 = {} so the axles lie within the vehicle", v.length / 2.0),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Static load per axle Q = g (Mc/4 + Mt/2 + Mw), N.
+    pub fn axle_load(&self) -> f64 {
+        let v = &self.vehicle;
+        self.gravity * (v.mc / 4.0 + v.mt / 2.0 + v.mw)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_valid_and_axle_load_matches_model_md() {
+        let c = Config::default();
+        c.validate().unwrap();
+        assert!((c.axle_load() - 134.8e3).abs() < 0.1e3, "Q = {}", c.axle_load());
+    }
+
+    #[test]
+    fn errors_name_field_and_value() {
+        let mut c = Config::default();
+        c.vehicle.mw = -1.0;
+        let e = c.validate().unwrap_err();
+        assert_eq!(e.field, "vehicle.Mw");
+        assert!(e.to_string().contains("-1"), "{e}");
+        let mut c = Config::default();
+        c.track.elements = 1;
+        assert_eq!(c.validate().unwrap_err().field, "track.elements");
+        let mut c = Config::default();
+        c.dt = f64::NAN;
+        assert_eq!(c.validate().unwrap_err().field, "solver.dt");
+        let mut c = Config::default();
+        c.probes[2] = 150.0;
+        assert_eq!(c.validate().unwrap_err().field, "probe[3].x");
+        let mut c = Config::default();
+        c.speed = -1.0;
+        assert_eq!(c.validate().unwrap_err().field, "speed");
+        let mut c = Config::default();
+        c.contact = ContactModel::OneWayHertz;
+        assert!(c.validate().unwrap_err().to_string().contains("not implemented"));
+    }
+}
