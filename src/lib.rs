@@ -2,7 +2,12 @@
 //! analysis of coupled train-track system vibrations", shipped as an FMI 2.0 Co-Simulation FMU.
 //!
 //! - [`model`]: the physics (track FEM, vehicles, contact, Newmark, solvers); no FMI in it.
-//! - `fmi2`: the generic FMI 2.0 Co-Simulation layer (C API, state machine, logging).
-//! - `traintrack`: the one seam, mapping value references to the model.
+//! - [`fmi2`]: the generic FMI 2.0 Co-Simulation layer (C API, state machine, logging).
+//! - [`traintrack`]: the one seam, mapping value references to the model.
 
+pub mod fmi2;
 pub mod model;
+pub mod traintrack;
+
+/// The model the C functions in [`fmi2::exports`] serve.
+pub type ExportedModel = traintrack::TrainTrack;

@@ -1,0 +1,62 @@
+//! A generic FMI 2.0 Co-Simulation layer: the C API, the FMI state machine, logging with
+//! categories and FMU-state snapshots. It knows nothing about trains; a model plugs in through
+//! the [`Model`] trait (the split of the Modelica Reference FMUs: one model file, shared API code).
+
+pub mod exports;
+pub mod ffi;
+pub mod instance;
+pub mod state;
+pub mod uri;
+
+/// The FMI 2.0 Co-Simulation states a model can observe.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Phase {
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    Terminated,
+    /// A call returned fmi2Error and left the results untrustworthy; Reset or SetFMUstate recover.
+    Error,
+    /// A panic was caught; only fmi2FreeInstance is allowed.
+    Fatal,
+}
+
+impl Phase {
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Instantiated => "Instantiated",
+            Self::InitializationMode => "InitializationMode",
+            Self::StepComplete => "StepComplete",
+            Self::Terminated => "Terminated",
+            Self::Error => "Error",
+            Self::Fatal => "Fatal",
+        }
+    }
+}
+
+/// What a model provides to be exported as an FMU. Errors are messages naming the variable,
+/// the value and what was expected; the layer logs them and returns fmi2Error.
+/// Value references are the model's own; a wrong vr or type is the model's error to report.
+pub trait Model: Sized {
+    /// Must equal the guid of the modelDescription.xml shipped with the binary.
+    const GUID: &'static str;
+    /// Everything that determines the model's future (see [`state`]).
+    type Snapshot: Clone;
+
+    /// A model with every parameter at its start value.
+    fn new() -> Self;
+    fn set_real(&mut self, vr: u32, value: f64, phase: Phase) -> Result<(), String>;
+    fn set_integer(&mut self, vr: u32, value: i32, phase: Phase) -> Result<(), String>;
+    fn set_boolean(&mut self, vr: u32, value: bool, phase: Phase) -> Result<(), String>;
+    fn get_real(&mut self, vr: u32) -> Result<f64, String>;
+    fn get_integer(&mut self, vr: u32) -> Result<i32, String>;
+    fn get_boolean(&mut self, vr: u32) -> Result<bool, String>;
+    /// Called by fmi2ExitInitializationMode: check the parameters and build the simulation.
+    fn exit_initialization(&mut self) -> Result<(), String>;
+    /// Advances by any h > 0 (the layer has checked h and the communication point).
+    fn do_step(&mut self, h: f64) -> Result<(), String>;
+    fn snapshot(&self) -> Self::Snapshot;
+    fn restore(&mut self, snapshot: &Self::Snapshot) -> Result<(), String>;
+    fn serialize(snapshot: &Self::Snapshot) -> Vec<u8>;
+    fn deserialize(bytes: &[u8]) -> Result<Self::Snapshot, String>;
+}
