@@ -247,6 +247,9 @@ fn rust_table(d: &Description, vars: &[Variable], guid: &str) -> String {
     writeln!(r, "pub const GUID: &str = \"{guid}\";").unwrap();
     writeln!(r, "pub const MODEL_IDENTIFIER: &str = \"{}\";", d.model_identifier).unwrap();
     writeln!(r, "pub const MAX_VEHICLES: usize = {};", d.max_vehicles).unwrap();
+    let e = &d.default_experiment;
+    let (stop, step) = (&e["stopTime"], &e["stepSize"]);
+    writeln!(r, "/// DefaultExperiment stopTime and stepSize, s.\npub const DEFAULT_EXPERIMENT: (f64, f64) = ({stop}_f64, {step}_f64);").unwrap();
     writeln!(r, "pub static VARIABLES: [Variable; {}] = [", vars.len()).unwrap();
     for v in vars {
         let kind = v.binding.split("::").next().expect("binding is Param::X or Output::X");

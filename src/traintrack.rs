@@ -95,7 +95,7 @@ mod generated {
     use super::{Binding, Output, Param, VarType, Variable};
     include!(concat!(env!("OUT_DIR"), "/variables.rs"));
 }
-pub use generated::{GUID, MAX_VEHICLES, MODEL_IDENTIFIER, VARIABLES};
+pub use generated::{DEFAULT_EXPERIMENT, GUID, MAX_VEHICLES, MODEL_IDENTIFIER, VARIABLES};
 
 pub const MODEL_DESCRIPTION_XML: &str = include_str!(concat!(env!("OUT_DIR"), "/modelDescription.xml"));
 pub const DOCUMENTATION_HTML: &str = include_str!(concat!(env!("OUT_DIR"), "/documentation.html"));

@@ -1,0 +1,35 @@
+# TrainTrack: build, package and test the FMI 2.0 Co-Simulation FMU. See docs/fmu.md.
+VENV := .venv
+PYTHON := $(VENV)/bin/python
+FMU := target/fmu/TrainTrack.fmu
+
+.PHONY: fmu test rust-test fmu-test run bench clean-venv
+
+fmu:
+	cargo build --release --lib --bins
+	target/release/package_fmu target/release/libtraintrack.so $(FMU)
+
+test: rust-test fmu fmu-test
+
+rust-test:
+	cargo test --release
+
+# The venv is rebuilt when the pinned requirements change.
+$(VENV)/.installed: fmu-tests/requirements.txt
+	python3 -m venv $(VENV)
+	$(VENV)/bin/pip install --quiet --upgrade pip
+	$(VENV)/bin/pip install --quiet -r fmu-tests/requirements.txt
+	touch $@
+
+fmu-test: fmu $(VENV)/.installed
+	$(PYTHON) -m pytest -q fmu-tests
+
+run: fmu $(VENV)/.installed
+	$(PYTHON) study/paper_study.py --fmu $(FMU) --out out
+
+bench: fmu $(VENV)/.installed
+	cargo bench --bench performance
+	$(PYTHON) benches/fmu_throughput.py --fmu $(FMU)
+
+clean-venv:
+	rm -rf $(VENV)
