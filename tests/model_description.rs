@@ -1,0 +1,80 @@
+//! The generated modelDescription.xml agrees with the binary: start values equal
+//! Config::default() as the FMU reports it, log categories equal the layer's, structure is complete.
+
+use traintrack::fmi2::instance::CATEGORIES;
+use traintrack::fmi2::Model;
+use traintrack::traintrack::{value_reference, TrainTrack, GUID, MODEL_DESCRIPTION_XML, VARIABLES};
+
+/// The value of `attribute="..."` inside `element`, if present.
+fn attribute<'a>(element: &'a str, attribute: &str) -> Option<&'a str> {
+    let key = format!(" {attribute}=\"");
+    let start = element.find(&key)? + key.len();
+    Some(&element[start..start + element[start..].find('"')?])
+}
+
+/// Each element `<tag ...` of the description, from the space before its first attribute.
+fn elements(tag: &str) -> Vec<&'static str> {
+    let open = format!("<{tag}");
+    let mut found = Vec::new();
+    let mut rest = MODEL_DESCRIPTION_XML;
+    while let Some(at) = rest.find(&open) {
+        rest = &rest[at + open.len()..];
+        found.push(rest);
+    }
+    found
+}
+
+/// Each ScalarVariable element including its type child.
+fn scalar_variables() -> Vec<&'static str> {
+    elements("ScalarVariable").into_iter().map(|s| &s[..s.find("</ScalarVariable>").expect("closed element")]).collect()
+}
+
+#[test]
+fn parameter_start_values_equal_the_defaults_the_binary_uses() {
+    let mut model = TrainTrack::new();
+    let mut checked = 0;
+    for element in scalar_variables().into_iter().filter(|e| attribute(e, "causality") == Some("parameter")) {
+        let name = attribute(element, "name").unwrap();
+        let vr: u32 = attribute(element, "valueReference").unwrap().parse().unwrap();
+        let start: f64 = attribute(element, "start").unwrap_or_else(|| panic!("{name} has no start")).parse().unwrap();
+        let actual = if element.contains("<Real") { model.get_real(vr).unwrap() } else { model.get_integer(vr).unwrap() as f64 };
+        assert_eq!(actual, start, "{name}: binary default {actual}, XML start {start}");
+        assert_eq!(value_reference(name), Some(vr), "{name}");
+        checked += 1;
+    }
+    assert_eq!(checked, 31, "every parameter of interface.md and model.md section 3");
+}
+
+#[test]
+fn defaults_match_model_md() {
+    // Independent of the XML: the numbers of model.md sections 2-5.
+    let mut model = TrainTrack::new();
+    let mut real = |name: &str| model.get_real(value_reference(name).unwrap()).unwrap();
+    for (name, expected) in [("speed", 30.0), ("kH", 1.4e8), ("track.EI", 1.2831e7), ("track.k", 1.1e8), ("vehicle.Mc", 41_750.0), ("solver.dt", 1e-4)] {
+        assert_eq!(real(name), expected, "{name}");
+    }
+}
+
+#[test]
+fn outputs_are_listed_in_model_structure_and_calculated() {
+    let elements = scalar_variables();
+    let outputs: Vec<usize> =
+        (1..=elements.len()).filter(|&i| attribute(elements[i - 1], "causality") == Some("output")).collect();
+    // 3 probes x 3 + 16 vehicles x (3 body + 2 x 3 bogie + 4 x 5 wheelset) + 2 train outputs.
+    assert_eq!(outputs.len(), 9 + 16 * 29 + 2);
+    let structure = &MODEL_DESCRIPTION_XML[MODEL_DESCRIPTION_XML.find("<ModelStructure>").unwrap()..];
+    let unknowns: Vec<usize> = structure.split("<Unknown index=\"").skip(1).map(|s| s[..s.find('"').unwrap()].parse().unwrap()).collect();
+    assert_eq!(unknowns, [outputs.clone(), outputs.clone()].concat(), "Outputs then InitialUnknowns");
+    for &i in &outputs {
+        assert!(attribute(elements[i - 1], "start").is_none(), "calculated output {i} must not have a start");
+    }
+    assert_eq!(elements.len(), VARIABLES.len());
+}
+
+#[test]
+fn guid_and_log_categories_agree_with_the_binary() {
+    assert_eq!(attribute(MODEL_DESCRIPTION_XML, "guid"), Some(GUID));
+    let declared: Vec<&str> = elements("Category").iter().map(|c| attribute(c, "name").unwrap()).collect();
+    let layer: Vec<&str> = CATEGORIES.iter().map(|c| c.c_name().to_str().unwrap()).collect();
+    assert_eq!(declared, layer);
+}
