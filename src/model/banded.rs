@@ -1,0 +1,266 @@
+//! Symmetric banded matrices of half-bandwidth 3: the pattern of a Hermite beam with
+//! two DOFs (w, w') per node. Product, LDLᵀ factorization, solves, and the band of the inverse.
+
+use serde::{Deserialize, Serialize};
+
+/// Half-bandwidth: DOF i couples with DOFs i-3..=i+3.
+pub const HALF_BAND: usize = 3;
+
+/// Upper band storage: `upper[i][d] = A[i][i + d]` for d = 0..=HALF_BAND.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SymBand {
+    upper: Vec<[f64; HALF_BAND + 1]>,
+}
+
+impl SymBand {
+    pub fn zeros(n: usize) -> Self {
+        Self { upper: vec![[0.0; HALF_BAND + 1]; n] }
+    }
+
+    pub fn dim(&self) -> usize {
+        self.upper.len()
+    }
+
+    /// A[i][j] for |i - j| <= HALF_BAND, zero elsewhere.
+    pub fn get(&self, i: usize, j: usize) -> f64 {
+        let (lo, hi) = if i <= j { (i, j) } else { (j, i) };
+        if hi - lo > HALF_BAND {
+            0.0
+        } else {
+            self.upper[lo][hi - lo]
+        }
+    }
+
+    /// Adds `value` to A[i][j] (and, by symmetry, A[j][i]); requires |i - j| <= HALF_BAND.
+    pub fn add(&mut self, i: usize, j: usize, value: f64) {
+        let (lo, hi) = if i <= j { (i, j) } else { (j, i) };
+        self.upper[lo][hi - lo] += value;
+    }
+
+    /// Replaces row and column i by those of the identity (an eliminated DOF).
+    pub fn make_identity_row(&mut self, i: usize) {
+        self.upper[i] = [1.0, 0.0, 0.0, 0.0];
+        for d in 1..=HALF_BAND.min(i) {
+            self.upper[i - d][d] = 0.0;
+        }
+    }
+
+    /// alpha * A + beta * B.
+    pub fn combine(alpha: f64, a: &SymBand, beta: f64, b: &SymBand) -> SymBand {
+        let upper = a
+            .upper
+            .iter()
+            .zip(&b.upper)
+            .map(|(ra, rb)| std::array::from_fn(|d| alpha * ra[d] + beta * rb[d]))
+            .collect();
+        SymBand { upper }
+    }
+
+    /// y += alpha * A x.
+    pub fn mul_add(&self, alpha: f64, x: &[f64], y: &mut [f64]) {
+        let n = self.dim();
+        for i in 0..n {
+            let row = &self.upper[i];
+            let mut acc = row[0] * x[i];
+            for d in 1..=HALF_BAND {
+                if i + d < n {
+                    acc += row[d] * x[i + d];
+                }
+                if d <= i {
+                    acc += self.upper[i - d][d] * x[i - d];
+                }
+            }
+            y[i] += alpha * acc;
+        }
+    }
+
+    /// xᵀ A x.
+    pub fn quadratic_form(&self, x: &[f64]) -> f64 {
+        let n = self.dim();
+        let mut sum = 0.0;
+        for i in 0..n {
+            let row = &self.upper[i];
+            let mut acc = 0.5 * row[0] * x[i];
+            for d in 1..=HALF_BAND.min(n - 1 - i) {
+                acc += row[d] * x[i + d];
+            }
+            sum += 2.0 * acc * x[i];
+        }
+        sum
+    }
+}
+
+/// A = L D Lᵀ with unit lower-triangular banded L.
+#[derive(Clone, Debug)]
+pub struct BandLdlt {
+    /// `lower[i][m] = L[i][i - m]` for m = 1..=HALF_BAND (index 0 unused).
+    lower: Vec<[f64; HALF_BAND + 1]>,
+    inv_diag: Vec<f64>,
+}
+
+/// The factorization met a pivot that is not positive: the matrix is not positive definite.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NotPositiveDefinite {
+    pub row: usize,
+    pub pivot: f64,
+}
+
+impl BandLdlt {
+    pub fn factor(a: &SymBand) -> Result<Self, NotPositiveDefinite> {
+        let n = a.dim();
+        let mut lower = vec![[0.0; HALF_BAND + 1]; n];
+        let mut diag = vec![0.0; n];
+        for j in 0..n {
+            let mut d = a.get(j, j);
+            for m in 1..=HALF_BAND.min(j) {
+                d -= lower[j][m] * lower[j][m] * diag[j - m];
+            }
+            if !(d > 0.0 && d.is_finite()) {
+                return Err(NotPositiveDefinite { row: j, pivot: d });
+            }
+            diag[j] = d;
+            for i in j + 1..=(j + HALF_BAND).min(n - 1) {
+                // L[i][j] = (A[i][j] - sum_k L[i][k] L[j][k] D[k]) / D[j], k < j within the band of i.
+                let mut s = a.get(i, j);
+                for k in i.saturating_sub(HALF_BAND)..j {
+                    s -= lower[i][i - k] * lower[j][j - k] * diag[k];
+                }
+                lower[i][i - j] = s / d;
+            }
+        }
+        Ok(Self { lower, inv_diag: diag.iter().map(|d| 1.0 / d).collect() })
+    }
+
+    pub fn dim(&self) -> usize {
+        self.inv_diag.len()
+    }
+
+    /// Solves A x = b in place.
+    pub fn solve_in_place(&self, x: &mut [f64]) {
+        let n = self.dim();
+        for i in 1..n {
+            let row = &self.lower[i];
+            let mut s = x[i];
+            for m in 1..=HALF_BAND.min(i) {
+                s -= row[m] * x[i - m];
+            }
+            x[i] = s;
+        }
+        for i in 0..n {
+            x[i] *= self.inv_diag[i];
+        }
+        for i in (0..n.saturating_sub(1)).rev() {
+            let mut s = x[i];
+            for m in 1..=HALF_BAND.min(n - 1 - i) {
+                s -= self.lower[i + m][m] * x[i + m];
+            }
+            x[i] = s;
+        }
+    }
+
+    /// The entries of A⁻¹ within `width` of the diagonal, computed exactly by the
+    /// selected-inversion recurrence Z = D⁻¹L⁻¹ + (I - Lᵀ) Z (each needed entry lies in the band).
+    pub fn inverse_band(&self, width: usize) -> InverseBand {
+        let n = self.dim();
+        let width = width.min(n - 1).max(HALF_BAND);
+        let mut z = InverseBand { width, upper: vec![0.0; n * (width + 1)] };
+        for i in (0..n).rev() {
+            for d in (0..=width.min(n - 1 - i)).rev() {
+                let mut s = if d == 0 { self.inv_diag[i] } else { 0.0 };
+                for m in 1..=HALF_BAND.min(n - 1 - i) {
+                    // Z[i+m][i+d], from rows already computed (both indices > i or symmetric).
+                    let zij = if d >= m { z.upper_at(i + m, d - m) } else { z.upper_at(i + d, m - d) };
+                    s -= self.lower[i + m][m] * zij;
+                }
+                z.upper[i * (width + 1) + d] = s;
+            }
+        }
+        z
+    }
+}
+
+/// Upper band of a symmetric inverse: `Z[i][i + d]` for d = 0..=width; zero beyond.
+#[derive(Clone, Debug)]
+pub struct InverseBand {
+    width: usize,
+    upper: Vec<f64>,
+}
+
+impl InverseBand {
+    fn upper_at(&self, i: usize, d: usize) -> f64 {
+        self.upper[i * (self.width + 1) + d]
+    }
+
+    pub fn width(&self) -> usize {
+        self.width
+    }
+
+    /// Z[i][j], zero beyond the stored band.
+    pub fn get(&self, i: usize, j: usize) -> f64 {
+        let (lo, hi) = if i <= j { (i, j) } else { (j, i) };
+        if hi - lo > self.width {
+            0.0
+        } else {
+            self.upper_at(lo, hi - lo)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample(n: usize) -> SymBand {
+        let mut a = SymBand::zeros(n);
+        for i in 0..n {
+            a.add(i, i, 10.0 + i as f64 * 0.1);
+            for d in 1..=HALF_BAND {
+                if i + d < n {
+                    a.add(i, i + d, 1.0 / (1.0 + d as f64 + 0.01 * i as f64));
+                }
+            }
+        }
+        a
+    }
+
+    #[test]
+    fn solve_inverts_the_product() {
+        let a = sample(17);
+        let x: Vec<f64> = (0..17).map(|i| (i as f64 * 0.7).sin()).collect();
+        let mut b = vec![0.0; 17];
+        a.mul_add(1.0, &x, &mut b);
+        BandLdlt::factor(&a).unwrap().solve_in_place(&mut b);
+        for (xi, bi) in x.iter().zip(&b) {
+            assert!((xi - bi).abs() < 1e-13, "{xi} vs {bi}");
+        }
+    }
+
+    #[test]
+    fn inverse_band_matches_column_solves() {
+        let n = 23;
+        let a = sample(n);
+        let f = BandLdlt::factor(&a).unwrap();
+        let z = f.inverse_band(n);
+        for j in 0..n {
+            let mut e = vec![0.0; n];
+            e[j] = 1.0;
+            f.solve_in_place(&mut e);
+            for i in 0..n {
+                assert!((z.get(i, j) - e[i]).abs() < 1e-15, "Z[{i}][{j}]");
+            }
+        }
+        let narrow = f.inverse_band(5);
+        assert_eq!(narrow.get(3, 7), z.get(3, 7));
+        assert_eq!(narrow.get(3, 9), 0.0);
+    }
+
+    #[test]
+    fn quadratic_form_matches_product() {
+        let a = sample(9);
+        let x: Vec<f64> = (0..9).map(|i| i as f64 - 3.0).collect();
+        let mut ax = vec![0.0; 9];
+        a.mul_add(1.0, &x, &mut ax);
+        let direct: f64 = x.iter().zip(&ax).map(|(a, b)| a * b).sum();
+        assert!((a.quadratic_form(&x) - direct).abs() < 1e-12 * direct.abs());
+    }
+}

@@ -1,0 +1,256 @@
+//! The fast step: a constant banded factorization of the track plus a small correction on the
+//! axles that are on the track.
+//!
+//! With the vehicles eliminated (see `contact`), the track equation of a Newmark step is
+//!
+//!   (A + Φᵀ Z) q = b,   Z = T0 Φ + T1 Φ' + T2 Φ''
+//!
+//! where A is the constant banded track matrix, Φ (Φ', Φ'') holds the shape functions (and
+//! their x-derivatives) of the axles on the track, one sparse row of 4 entries each, and the
+//! T blocks couple the wheelsets of one vehicle. Woodbury's identity gives
+//!
+//!   z = A⁻¹ b,  (I + Z A⁻¹ Φᵀ) y = Z z,  q = A⁻¹ (b - Φᵀ y),
+//!
+//! so a step costs two banded solves and one dense solve of the size of the axles on the
+//! track. The entries of A⁻¹ needed in Z A⁻¹ Φᵀ are read from a band of the inverse computed
+//! once; beyond that band A⁻¹ has decayed below 1e-17 of its diagonal (the Newmark matrix is
+//! dominated by a0 m M, so the beam's dynamic influence length is a few metres).
+//! The one-way and nonlinear laws (a contact-state iteration) only change which axles enter
+//! the small system and their blocks: each iteration is a new small solve, not a new
+//! factorization.
+
+use crate::model::banded::{BandLdlt, InverseBand};
+use crate::model::contact::{Coupling, Matrix4, RailUnderWheels, Vector4};
+use crate::model::dense_lu::DenseLu;
+use crate::model::newmark::Newmark;
+use crate::model::simulation::{State, System};
+use crate::model::track::Shape;
+use crate::model::vehicle::{Vector10, DOFS, WHEELSETS};
+
+/// Entries of A⁻¹ below this fraction of its largest entry are dropped from the band.
+const INVERSE_TOLERANCE: f64 = 1e-17;
+
+#[derive(Clone, Debug)]
+pub struct FastStepper {
+    nm: Newmark,
+    coupling: Coupling,
+    blocks: [Matrix4; 3],
+    factor: BandLdlt,
+    inverse: InverseBand,
+    lu: DenseLu,
+    ws: Workspace,
+}
+
+/// Every buffer a step needs, sized once.
+#[derive(Clone, Debug)]
+struct Workspace {
+    /// Track predictors q*, q̇*.
+    q_pred: Vec<f64>,
+    v_pred: Vec<f64>,
+    scratch: Vec<f64>,
+    rhs: Vec<f64>,
+    z: Vec<f64>,
+    shapes: Vec<Option<Shape>>,
+    /// Indices of the axles on the compliant track, ascending.
+    on_track: Vec<usize>,
+    rails: Vec<RailUnderWheels>,
+    /// Vehicle predictors (x*, ẋ*).
+    vehicle_pred: Vec<(Vector10, Vector10)>,
+    known: Vec<Vector4>,
+    /// [F0, F1, F2] = [Φ_l, Φ'_l, Φ''_l] A⁻¹ Φ_kᵀ for on-track axles l, k (row-major).
+    flexibility: Vec<[f64; 3]>,
+    small_rhs: Vec<f64>,
+}
+
+impl FastStepper {
+    pub fn new(sys: &System, nm: Newmark) -> Result<Self, String> {
+        let a = sys.track_effective(&nm);
+        let factor = BandLdlt::factor(&a).map_err(|e| format!("track matrix not positive definite at DOF {} (pivot {})", e.row, e.pivot))?;
+        let inverse = factor.inverse_band(decay_width(&factor, &sys.track.free));
+        let coupling = sys.coupling(&nm).map_err(|_| "a vehicle matrix is singular".to_string())?;
+        let (n, axles, vehicles) = (sys.track.dofs(), sys.train.axles(), sys.train.vehicles);
+        let ws = Workspace {
+            q_pred: vec![0.0; n],
+            v_pred: vec![0.0; n],
+            scratch: vec![0.0; n],
+            rhs: vec![0.0; n],
+            z: vec![0.0; n],
+            shapes: vec![None; axles],
+            on_track: Vec::with_capacity(axles),
+            rails: vec![RailUnderWheels::default(); vehicles],
+            vehicle_pred: vec![(Vector10::zeros(), Vector10::zeros()); vehicles],
+            known: vec![Vector4::zeros(); vehicles],
+            flexibility: vec![[0.0; 3]; axles * axles],
+            small_rhs: vec![0.0; axles],
+        };
+        Ok(Self { nm, blocks: coupling.blocks(), coupling, factor, inverse, lu: DenseLu::with_capacity(axles), ws })
+    }
+
+    /// Width (in DOFs) of the stored band of A⁻¹.
+    pub fn inverse_width(&self) -> usize {
+        self.inverse.width()
+    }
+
+    /// One Newmark step of length nm.h from state.time.
+    pub fn advance(&mut self, sys: &System, state: &mut State) -> Result<(), String> {
+        let t1 = state.time + self.nm.h;
+        self.load_track(sys, state, t1);
+        self.solve_track(state)?;
+        self.recover_vehicles(sys, state);
+        Ok(())
+    }
+
+    /// Predictors, axle positions at t1, the vehicles' known forces and the track load b.
+    fn load_track(&mut self, sys: &System, state: &State, t1: f64) {
+        let (nm, ws) = (&self.nm, &mut self.ws);
+        nm.predict_all(&state.q, &state.qd, &state.qdd, &mut ws.q_pred, &mut ws.v_pred);
+        sys.track_predicted_load(&ws.q_pred, &ws.v_pred, &mut ws.scratch, &mut ws.rhs);
+        let v = sys.config.speed;
+        ws.on_track.clear();
+        for iv in 0..sys.train.vehicles {
+            let rail = &mut ws.rails[iv];
+            *rail = RailUnderWheels::default();
+            for w in 0..WHEELSETS {
+                let j = WHEELSETS * iv + w;
+                let shape = sys.track.shape_at(sys.train.axle_position(j, t1));
+                ws.shapes[j] = shape;
+                if let Some(s) = shape {
+                    ws.on_track.push(j);
+                    rail.on_track[w] = true;
+                    rail.w[w] = s.interpolate(&ws.q_pred);
+                    rail.w_t[w] = s.interpolate(&ws.v_pred) + v * s.slope(&ws.q_pred);
+                    rail.w_tt[w] = 2.0 * v * s.slope(&ws.v_pred) + v * v * s.curvature(&ws.q_pred);
+                }
+            }
+            let mut xp = Vector10::zeros();
+            let mut vp = Vector10::zeros();
+            for k in 0..DOFS {
+                let i = DOFS * iv + k;
+                (xp[k], vp[k]) = nm.predict(state.x[i], state.xd[i], state.xdd[i]);
+            }
+            ws.vehicle_pred[iv] = (xp, vp);
+            ws.known[iv] = self.coupling.known_forces(&xp, &vp, rail);
+        }
+        let q = sys.train.axle_load;
+        for &j in &ws.on_track {
+            let s = ws.shapes[j].expect("on-track axle has a shape");
+            s.spread(q + ws.known[j / WHEELSETS][j % WHEELSETS], &mut ws.rhs);
+        }
+        for &(d, f) in &sys.config.moving_forces {
+            if let Some(s) = sys.track.shape_at(sys.train.front(t1) - d) {
+                s.spread(f, &mut ws.rhs);
+            }
+        }
+    }
+
+    /// Solves (A + Φᵀ Z) dq = b by Woodbury and applies the Newmark corrector to the track.
+    fn solve_track(&mut self, state: &mut State) -> Result<(), String> {
+        let ws = &mut self.ws;
+        ws.z.copy_from_slice(&ws.rhs);
+        self.factor.solve_in_place(&mut ws.z);
+        let m = ws.on_track.len();
+        if m > 0 {
+            for (a, &l) in ws.on_track.iter().enumerate() {
+                let sl = ws.shapes[l].expect("on-track");
+                for (b, &k) in ws.on_track.iter().enumerate() {
+                    ws.flexibility[a * m + b] = flexibility(&self.inverse, &sl, &ws.shapes[k].expect("on-track"));
+                }
+            }
+            self.lu.reset(m);
+            for (a, &j) in ws.on_track.iter().enumerate() {
+                self.lu.add(a, a, 1.0);
+                let mut zz = 0.0;
+                for (c, &l) in ws.on_track.iter().enumerate() {
+                    if l / WHEELSETS != j / WHEELSETS {
+                        continue;
+                    }
+                    let t = self.blocks.map(|b| b[(j % WHEELSETS, l % WHEELSETS)]);
+                    let sl = ws.shapes[l].expect("on-track");
+                    zz += t[0] * sl.interpolate(&ws.z) + t[1] * sl.slope(&ws.z) + t[2] * sl.curvature(&ws.z);
+                    for b in 0..m {
+                        let f = ws.flexibility[c * m + b];
+                        self.lu.add(a, b, t[0] * f[0] + t[1] * f[1] + t[2] * f[2]);
+                    }
+                }
+                ws.small_rhs[a] = zz;
+            }
+            self.lu.factor().map_err(|e| format!("axle system singular at axle {}", ws.on_track[e.column]))?;
+            self.lu.solve_in_place(&mut ws.small_rhs[..m]);
+            for (a, &k) in ws.on_track.iter().enumerate() {
+                ws.shapes[k].expect("on-track").spread(-ws.small_rhs[a], &mut ws.rhs);
+            }
+            self.factor.solve_in_place(&mut ws.rhs);
+        } else {
+            ws.rhs.copy_from_slice(&ws.z);
+        }
+        // ws.rhs now holds the increment dq.
+        self.nm.correct_all(&ws.q_pred, &ws.v_pred, &ws.rhs, &mut state.q, &mut state.qd, &mut state.qdd);
+        Ok(())
+    }
+
+    /// The vehicles at the end of the step, from the rail under their wheels.
+    fn recover_vehicles(&mut self, sys: &System, state: &mut State) {
+        let ws = &mut self.ws;
+        for iv in 0..sys.train.vehicles {
+            let rail = &mut ws.rails[iv];
+            for w in 0..WHEELSETS {
+                if let Some(s) = ws.shapes[WHEELSETS * iv + w] {
+                    rail.d[w] = s.interpolate(&ws.rhs);
+                    rail.d_slope[w] = s.slope(&ws.rhs);
+                    rail.d_curvature[w] = s.curvature(&ws.rhs);
+                }
+            }
+            let (xp, vp) = &ws.vehicle_pred[iv];
+            let step = self.coupling.recover(&self.nm, xp, vp, rail);
+            let range = DOFS * iv..DOFS * (iv + 1);
+            state.x[range.clone()].copy_from_slice(step.x.as_slice());
+            state.xd[range.clone()].copy_from_slice(step.xd.as_slice());
+            state.xdd[range].copy_from_slice(step.xdd.as_slice());
+            state.p[WHEELSETS * iv..WHEELSETS * (iv + 1)].copy_from_slice(step.p.as_slice());
+        }
+    }
+}
+
+/// [N_l, N'_l, N''_l] A⁻¹ N_kᵀ from the stored band of A⁻¹ (zero when the elements are farther
+/// apart than the band).
+fn flexibility(inverse: &InverseBand, l: &Shape, k: &Shape) -> [f64; 3] {
+    if l.first_dof.abs_diff(k.first_dof) > inverse.width() + 3 {
+        return [0.0; 3];
+    }
+    let mut f = [0.0; 3];
+    for a in 0..4 {
+        let mut zn = 0.0;
+        for b in 0..4 {
+            zn += inverse.get(l.first_dof + a, k.first_dof + b) * k.n[b];
+        }
+        f[0] += l.n[a] * zn;
+        f[1] += l.dn[a] * zn;
+        f[2] += l.ddn[a] * zn;
+    }
+    f
+}
+
+/// Distance (in DOFs) beyond which every column of A⁻¹ has decayed below INVERSE_TOLERANCE
+/// of its peak, probed at both ends and the middle of the track.
+fn decay_width(factor: &BandLdlt, free: &[bool]) -> usize {
+    let n = factor.dim();
+    let first = free.iter().position(|&f| f).unwrap_or(0);
+    let last = free.iter().rposition(|&f| f).unwrap_or(n - 1);
+    let mut width = 0;
+    let mut column = vec![0.0; n];
+    for probe in [first, n / 2, last] {
+        column.fill(0.0);
+        column[probe] = 1.0;
+        factor.solve_in_place(&mut column);
+        let peak = column.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+        let reach = column
+            .iter()
+            .enumerate()
+            .filter(|(_, x)| x.abs() > INVERSE_TOLERANCE * peak)
+            .map(|(i, _)| i.abs_diff(probe))
+            .max()
+            .unwrap_or(0);
+        width = width.max(reach);
+    }
+    width + 4
+}

@@ -1,0 +1,200 @@
+//! The track: an Euler-Bernoulli beam on a viscoelastic Winkler foundation, discretized
+//! with Hermite cubic elements (DOFs w, w' at every node; DOF 2i = w_i, 2i + 1 = w'_i).
+//!
+//! Assembled are the consistent matrices M = ∫ N Nᵀ dx and Kb = ∫ N'' N''ᵀ dx, so that
+//! B_tt = m M, C_tt = c M + mu EI Kb, K_tt = EI Kb + k M (model.md section 2).
+
+use super::banded::SymBand;
+use super::config::{TrackConfig, TrackEnds};
+
+/// Hermite shape functions of one element evaluated at a point, with the end conditions
+/// applied (entries of eliminated DOFs are zero).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Shape {
+    /// Global index of the element's first DOF (w of its left node).
+    pub first_dof: usize,
+    pub n: [f64; 4],
+    pub dn: [f64; 4],
+    pub ddn: [f64; 4],
+}
+
+impl Shape {
+    /// Σ N_a u[first + a]
+    pub fn interpolate(&self, u: &[f64]) -> f64 {
+        dot4(&self.n, &u[self.first_dof..self.first_dof + 4])
+    }
+    pub fn slope(&self, u: &[f64]) -> f64 {
+        dot4(&self.dn, &u[self.first_dof..self.first_dof + 4])
+    }
+    pub fn curvature(&self, u: &[f64]) -> f64 {
+        dot4(&self.ddn, &u[self.first_dof..self.first_dof + 4])
+    }
+    /// f[first + a] += force * N_a (a point force's consistent nodal loads).
+    pub fn spread(&self, force: f64, f: &mut [f64]) {
+        for a in 0..4 {
+            f[self.first_dof + a] += force * self.n[a];
+        }
+    }
+}
+
+fn dot4(a: &[f64; 4], b: &[f64]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]
+}
+
+#[derive(Clone, Debug)]
+pub struct Track {
+    pub length: f64,
+    pub elements: usize,
+    pub element_length: f64,
+    /// false for DOFs fixed by the end conditions.
+    pub free: Vec<bool>,
+    /// ∫ N Nᵀ dx, with eliminated DOFs' rows and columns zero.
+    pub mass: SymBand,
+    /// ∫ N'' N''ᵀ dx, with eliminated DOFs' rows and columns zero.
+    pub bending: SymBand,
+}
+
+impl Track {
+    pub fn new(cfg: &TrackConfig) -> Self {
+        let ne = cfg.elements;
+        let h = cfg.length / ne as f64;
+        let ndof = 2 * (ne + 1);
+        let mut free = vec![true; ndof];
+        let last = 2 * ne;
+        free[0] = false;
+        free[last] = false;
+        if cfg.ends == TrackEnds::Clamped {
+            free[1] = false;
+            free[last + 1] = false;
+        }
+        let (me, ke) = (element_mass(h), element_bending(h));
+        let mut mass = SymBand::zeros(ndof);
+        let mut bending = SymBand::zeros(ndof);
+        for e in 0..ne {
+            for a in 0..4 {
+                for b in a..4 {
+                    let (i, j) = (2 * e + a, 2 * e + b);
+                    if free[i] && free[j] {
+                        mass.add(i, j, me[a][b]);
+                        bending.add(i, j, ke[a][b]);
+                    }
+                }
+            }
+        }
+        Self { length: cfg.length, elements: ne, element_length: h, free, mass, bending }
+    }
+
+    pub fn dofs(&self) -> usize {
+        self.free.len()
+    }
+
+    /// Shape functions at x, or None off the compliant section [0, L].
+    /// A point on a node belongs to the element on its right (x = L to the last element).
+    pub fn shape_at(&self, x: f64) -> Option<Shape> {
+        if !(0.0..=self.length).contains(&x) {
+            return None;
+        }
+        let h = self.element_length;
+        let e = ((x / h).floor() as usize).min(self.elements - 1);
+        let xi = ((x - e as f64 * h) / h).clamp(0.0, 1.0);
+        let mut s = hermite(xi, h);
+        s.first_dof = 2 * e;
+        for a in 0..4 {
+            if !self.free[s.first_dof + a] {
+                s.n[a] = 0.0;
+                s.dn[a] = 0.0;
+                s.ddn[a] = 0.0;
+            }
+        }
+        Some(s)
+    }
+}
+
+/// Hermite cubics on an element of length h at local coordinate xi in [0, 1];
+/// derivatives with respect to x.
+fn hermite(xi: f64, h: f64) -> Shape {
+    let (x2, x3) = (xi * xi, xi * xi * xi);
+    Shape {
+        first_dof: 0,
+        n: [1.0 - 3.0 * x2 + 2.0 * x3, h * (xi - 2.0 * x2 + x3), 3.0 * x2 - 2.0 * x3, h * (x3 - x2)],
+        dn: [
+            (-6.0 * xi + 6.0 * x2) / h,
+            1.0 - 4.0 * xi + 3.0 * x2,
+            (6.0 * xi - 6.0 * x2) / h,
+            3.0 * x2 - 2.0 * xi,
+        ],
+        ddn: [
+            (-6.0 + 12.0 * xi) / (h * h),
+            (-4.0 + 6.0 * xi) / h,
+            (6.0 - 12.0 * xi) / (h * h),
+            (-2.0 + 6.0 * xi) / h,
+        ],
+    }
+}
+
+/// ∫₀ʰ N Nᵀ dx for the Hermite cubics.
+fn element_mass(h: f64) -> [[f64; 4]; 4] {
+    let s = h / 420.0;
+    [
+        [156.0 * s, 22.0 * h * s, 54.0 * s, -13.0 * h * s],
+        [22.0 * h * s, 4.0 * h * h * s, 13.0 * h * s, -3.0 * h * h * s],
+        [54.0 * s, 13.0 * h * s, 156.0 * s, -22.0 * h * s],
+        [-13.0 * h * s, -3.0 * h * h * s, -22.0 * h * s, 4.0 * h * h * s],
+    ]
+}
+
+/// ∫₀ʰ N'' N''ᵀ dx for the Hermite cubics.
+fn element_bending(h: f64) -> [[f64; 4]; 4] {
+    let s = 1.0 / (h * h * h);
+    [
+        [12.0 * s, 6.0 * h * s, -12.0 * s, 6.0 * h * s],
+        [6.0 * h * s, 4.0 * h * h * s, -6.0 * h * s, 2.0 * h * h * s],
+        [-12.0 * s, -6.0 * h * s, 12.0 * s, -6.0 * h * s],
+        [6.0 * h * s, 2.0 * h * h * s, -6.0 * h * s, 4.0 * h * h * s],
+    ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shape_functions_reproduce_a_cubic_and_its_derivatives() {
+        let track = Track::new(&TrackConfig { length: 10.0, elements: 5, ends: TrackEnds::SimplySupported, ..Default::default() });
+        let f = |x: f64| 0.1 * x * x * x - x * x + 2.0;
+        let df = |x: f64| 0.3 * x * x - 2.0 * x;
+        let ddf = |x: f64| 0.6 * x - 2.0;
+        // Nodal values of the cubic on interior DOFs only (ends are eliminated, so test inside).
+        let mut u = vec![0.0; track.dofs()];
+        for node in 0..=5 {
+            let x = node as f64 * 2.0;
+            u[2 * node] = f(x);
+            u[2 * node + 1] = df(x);
+        }
+        for &x in &[2.3, 4.0, 5.5, 7.9] {
+            let s = track.shape_at(x).unwrap();
+            assert!((s.interpolate(&u) - f(x)).abs() < 1e-12);
+            assert!((s.slope(&u) - df(x)).abs() < 1e-12);
+            assert!((s.curvature(&u) - ddf(x)).abs() < 1e-12);
+        }
+        assert_eq!(track.shape_at(4.0).unwrap().first_dof, 4, "a node belongs to the element on its right");
+        assert_eq!(track.shape_at(10.0).unwrap().first_dof, 8, "x = L belongs to the last element");
+        assert!(track.shape_at(10.0 + 1e-9).is_none());
+    }
+
+    #[test]
+    fn mass_matrix_integrates_length_and_bending_annihilates_rigid_motion() {
+        let track = Track::new(&TrackConfig { length: 6.0, elements: 3, ..Default::default() });
+        let n = track.dofs();
+        // Unconstrained copy to check ∫ 1 dx = L with the consistent mass.
+        let (me, ke) = (element_mass(2.0), element_bending(2.0));
+        let ones = [1.0, 0.0, 1.0, 0.0];
+        let total: f64 = (0..4).flat_map(|a| (0..4).map(move |b| (a, b))).map(|(a, b)| ones[a] * me[a][b] * ones[b]).sum();
+        assert!((total - 2.0).abs() < 1e-14);
+        let tilt = [0.0, 1.0, 2.0, 1.0]; // w = x: bending energy zero
+        let e: f64 = (0..4).flat_map(|a| (0..4).map(move |b| (a, b))).map(|(a, b)| tilt[a] * ke[a][b] * tilt[b]).sum();
+        assert!(e.abs() < 1e-14);
+        assert_eq!(n, 8);
+        assert!(!track.free[0] && !track.free[6] && track.free[1]);
+    }
+}

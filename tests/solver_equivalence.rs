@@ -1,0 +1,66 @@
+//! The fast solver gives the same trajectory as the plain reference solve of the whole system
+//! (paper eqs. 6-9 assembled and factored every step), for both contact models, while axles
+//! enter and leave the compliant section.
+
+use traintrack::model::{Config, ContactModel, Simulation, SolverKind, TrackConfig};
+
+fn scenario(contact: ContactModel, solver: SolverKind) -> Config {
+    Config {
+        contact,
+        solver,
+        vehicles: 2,
+        speed: 40.0,
+        x0: 20.0,
+        track: TrackConfig { length: 40.0, elements: 80, ..Default::default() },
+        probes: [10.0, 20.0, 30.0],
+        ..Default::default()
+    }
+}
+
+fn max_abs(v: &[f64]) -> f64 {
+    v.iter().fold(0.0, |m, x| m.max(x.abs()))
+}
+
+fn max_diff(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).fold(0.0, |m, (x, y)| m.max((x - y).abs()))
+}
+
+/// Largest difference of the displacements and velocities (track and vehicles) over the run,
+/// relative to their largest magnitude, and of the contact forces relative to the axle load.
+fn compare(contact: ContactModel, steps: usize) -> (f64, f64) {
+    let mut fast = Simulation::new(&scenario(contact, SolverKind::Fast)).unwrap();
+    let mut reference = Simulation::new(&scenario(contact, SolverKind::Reference)).unwrap();
+    let q_load = fast.config().axle_load();
+    // [track, vehicles] x [displacement, velocity]: largest difference and largest value.
+    let (mut diff, mut scale) = ([[0.0_f64; 2]; 2], [[0.0_f64; 2]; 2]);
+    let mut force = 0.0_f64;
+    for _ in 0..steps {
+        fast.step(1e-4).unwrap();
+        reference.step(1e-4).unwrap();
+        let (a, b) = (fast.state(), reference.state());
+        for k in 0..2 {
+            for (part, x, y) in [(0, &a.track[k], &b.track[k]), (1, &a.vehicles[k], &b.vehicles[k])] {
+                diff[part][k] = diff[part][k].max(max_diff(x, y));
+                scale[part][k] = scale[part][k].max(max_abs(y));
+            }
+        }
+        force = force.max(max_diff(&a.contact_forces, &b.contact_forces) / q_load);
+    }
+    let trajectory = (0..4).map(|i| diff[i / 2][i % 2] / scale[i / 2][i % 2]).fold(0.0, f64::max);
+    println!("EQUIVALENCE {contact:?}: trajectory {trajectory:.3e}, contact force {force:.3e} of Q");
+    (trajectory, force)
+}
+
+#[test]
+fn fast_equals_reference_two_way_hertz() {
+    let (trajectory, force) = compare(ContactModel::TwoWayHertz, 8000);
+    assert!(trajectory < 1e-10, "fast vs reference (two-way Hertz): trajectory differs by {trajectory:.3e}");
+    assert!(force < 1e-10, "fast vs reference (two-way Hertz): P differs by {force:.3e} Q");
+}
+
+#[test]
+fn fast_equals_reference_rigid() {
+    let (trajectory, force) = compare(ContactModel::Rigid, 8000);
+    assert!(trajectory < 1e-10, "fast vs reference (rigid): trajectory differs by {trajectory:.3e}");
+    assert!(force < 1e-10, "fast vs reference (rigid): P differs by {force:.3e} Q");
+}
