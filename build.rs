@@ -2,6 +2,7 @@
 //! - `variables.rs`: the value-reference table `include!`-ed by src/traintrack.rs,
 //! - `modelDescription.xml`, with a guid derived from its own content (stable across builds),
 //! - `documentation.html`: the variable table shipped in the FMU.
+//!
 //! Value references are 1-based positions in the expanded list, unique across all types.
 
 use serde::Deserialize;
@@ -58,7 +59,7 @@ struct Enumeration {
 #[serde(untagged)]
 enum Entry {
     Group { r#for: String, range: [u32; 2], variables: Vec<Entry> },
-    Variable(Variable),
+    Variable(Box<Variable>),
 }
 
 #[derive(Deserialize, Clone)]
@@ -107,7 +108,7 @@ impl Variable {
 fn expand(entries: &[Entry], out: &mut Vec<Variable>) {
     for entry in entries {
         match entry {
-            Entry::Variable(v) => out.push(v.clone()),
+            Entry::Variable(v) => out.push(v.as_ref().clone()),
             Entry::Group { r#for, range, variables } => {
                 for value in range[0]..=range[1] {
                     let mut inner = Vec::new();

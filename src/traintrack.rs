@@ -200,7 +200,7 @@ fn set_integer_param(c: &mut Config, p: Param, value: i32) -> Result<(), String>
 
 fn output_real(sim: &Simulation, o: Output) -> f64 {
     // Outputs of vehicles the train does not have stay 0.
-    let vehicle = |i: usize| (i < sim.config().vehicles).then(|| sim.vehicle(i)).unwrap_or_default();
+    let vehicle = |i: usize| if i < sim.config().vehicles { sim.vehicle(i) } else { Default::default() };
     match o {
         Output::ProbeW(i) => sim.probe(i).w,
         Output::ProbeV(i) => sim.probe(i).v,

@@ -2,8 +2,12 @@
 //! `crate::ExportedModel`. Each one turns raw pointers into checked Rust values and runs behind
 //! `catch_unwind`: a panic is logged and answered with fmi2Fatal, never unwound into the importer.
 //! The functions this FMU does not support log why and return fmi2Error.
+//!
+//! Safety, for every function: the caller keeps the contract of the FMI 2.0 standard (a component
+//! from fmi2Instantiate not yet freed, no concurrent calls on one component, arrays of the stated
+//! length). NULL pointers are checked and answered with fmi2Error.
 
-#![allow(non_snake_case)]
+#![allow(non_snake_case, clippy::missing_safety_doc)]
 
 use super::ffi::*;
 use super::instance::{Category, Instance, Logger, CATEGORIES, NOT_FATAL};
