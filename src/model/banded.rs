@@ -59,17 +59,34 @@ impl SymBand {
     /// y += alpha * A x.
     pub fn mul_add(&self, alpha: f64, x: &[f64], y: &mut [f64]) {
         let n = self.dim();
-        for i in 0..n {
-            let row = &self.upper[i];
-            let mut acc = row[0] * x[i];
-            for d in 1..=HALF_BAND {
-                if i + d < n {
-                    acc += row[d] * x[i + d];
-                }
-                if d <= i {
-                    acc += self.upper[i - d][d] * x[i - d];
-                }
+        assert!(x.len() == n && y.len() == n, "banded product: {n} x {n} matrix, vectors of {} and {}", x.len(), y.len());
+        let u = &self.upper;
+        let edge = |i: usize| {
+            let mut acc = 0.0;
+            for j in i.saturating_sub(HALF_BAND)..(i + HALF_BAND + 1).min(n) {
+                acc += self.get(i, j) * x[j];
             }
+            acc
+        };
+        if n < 2 * HALF_BAND + 1 {
+            for i in 0..n {
+                y[i] += alpha * edge(i);
+            }
+            return;
+        }
+        for i in (0..HALF_BAND).chain(n - HALF_BAND..n) {
+            y[i] += alpha * edge(i);
+        }
+        // Interior rows, unrolled: the lower half of row i is the upper band of rows i-3..i-1.
+        for i in HALF_BAND..n - HALF_BAND {
+            let r = &u[i];
+            let acc = r[0] * x[i]
+                + r[1] * x[i + 1]
+                + r[2] * x[i + 2]
+                + r[3] * x[i + 3]
+                + u[i - 1][1] * x[i - 1]
+                + u[i - 2][2] * x[i - 2]
+                + u[i - 3][3] * x[i - 3];
             y[i] += alpha * acc;
         }
     }
@@ -95,6 +112,8 @@ impl SymBand {
 pub struct BandLdlt {
     /// `lower[i][m] = L[i][i - m]` for m = 1..=HALF_BAND (index 0 unused).
     lower: Vec<[f64; HALF_BAND + 1]>,
+    /// `below[i][m] = L[i + m][i]`: the same entries by column, for the backward pass.
+    below: Vec<[f64; HALF_BAND + 1]>,
     inv_diag: Vec<f64>,
 }
 
@@ -128,33 +147,64 @@ impl BandLdlt {
                 lower[i][i - j] = s / d;
             }
         }
-        Ok(Self { lower, inv_diag: diag.iter().map(|d| 1.0 / d).collect() })
+        let mut below = vec![[0.0; HALF_BAND + 1]; n];
+        for i in 0..n {
+            for m in 1..=HALF_BAND.min(n - 1 - i) {
+                below[i][m] = lower[i + m][m];
+            }
+        }
+        Ok(Self { lower, below, inv_diag: diag.iter().map(|d| 1.0 / d).collect() })
     }
 
     pub fn dim(&self) -> usize {
         self.inv_diag.len()
     }
 
-    /// Solves A x = b in place.
+    /// Solves A x = b in place. The recurrences carry the last three unknowns in registers
+    /// and subtract the latest one last, so that each row waits on one multiply-subtract
+    /// of the previous row rather than on a store and reload.
     pub fn solve_in_place(&self, x: &mut [f64]) {
         let n = self.dim();
+        assert_eq!(x.len(), n, "banded solve: {n} unknowns, right-hand side of {}", x.len());
+        if n <= HALF_BAND {
+            self.solve_small(x);
+            return;
+        }
+        let (l, b, inv) = (&self.lower, &self.below, &self.inv_diag);
+        x[1] -= l[1][1] * x[0];
+        x[2] -= l[2][2] * x[0] + l[2][1] * x[1];
+        let (mut x3, mut x2, mut x1) = (x[0], x[1], x[2]);
+        for (xi, r) in x[HALF_BAND..].iter_mut().zip(&l[HALF_BAND..]) {
+            let v = (*xi - r[3] * x3 - r[2] * x2) - r[1] * x1;
+            *xi = v;
+            (x3, x2, x1) = (x2, x1, v);
+        }
+        let last = n - 1;
+        x[last] *= inv[last];
+        x[last - 1] = x[last - 1] * inv[last - 1] - b[last - 1][1] * x[last];
+        x[last - 2] = x[last - 2] * inv[last - 2] - b[last - 2][2] * x[last] - b[last - 2][1] * x[last - 1];
+        let (mut y3, mut y2, mut y1) = (x[last], x[last - 1], x[last - 2]);
+        for i in (0..n - HALF_BAND).rev() {
+            let r = &b[i];
+            let v = (x[i] * inv[i] - r[3] * y3 - r[2] * y2) - r[1] * y1;
+            x[i] = v;
+            (y3, y2, y1) = (y2, y1, v);
+        }
+    }
+
+    /// The same recurrences for a matrix no larger than the half-bandwidth.
+    fn solve_small(&self, x: &mut [f64]) {
+        let n = self.dim();
         for i in 1..n {
-            let row = &self.lower[i];
-            let mut s = x[i];
-            for m in 1..=HALF_BAND.min(i) {
-                s -= row[m] * x[i - m];
+            for m in 1..=i {
+                x[i] -= self.lower[i][m] * x[i - m];
             }
-            x[i] = s;
         }
-        for i in 0..n {
+        for i in (0..n).rev() {
             x[i] *= self.inv_diag[i];
-        }
-        for i in (0..n.saturating_sub(1)).rev() {
-            let mut s = x[i];
-            for m in 1..=HALF_BAND.min(n - 1 - i) {
-                s -= self.lower[i + m][m] * x[i + m];
+            for m in 1..n - i {
+                x[i] -= self.below[i][m] * x[i + m];
             }
-            x[i] = s;
         }
     }
 

@@ -1,0 +1,135 @@
+//! `make bench`: the performance table of the fast solver (a plain release binary, not a test).
+//! Every figure is a ratio or a rate measured in this run on this machine.
+
+use std::alloc::{GlobalAlloc, Layout, System as SystemAlloc};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+use traintrack::model::banded::SymBand;
+use traintrack::model::newmark::Newmark;
+use traintrack::model::{Config, ContactModel, Simulation, SolverKind, TrackConfig};
+
+/// Counts live and peak heap bytes, for the memory line of the table.
+struct PeakCounter;
+static LIVE: AtomicUsize = AtomicUsize::new(0);
+static PEAK: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for PeakCounter {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let live = LIVE.fetch_add(layout.size(), Ordering::Relaxed) + layout.size();
+        PEAK.fetch_max(live, Ordering::Relaxed);
+        unsafe { SystemAlloc.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        LIVE.fetch_sub(layout.size(), Ordering::Relaxed);
+        unsafe { SystemAlloc.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: PeakCounter = PeakCounter;
+
+fn paper(contact: ContactModel, solver: SolverKind) -> Config {
+    Config { contact, solver, ..Config::default() }
+}
+
+/// Seconds per step of `steps` steps of dt, after the train has run `warmup` seconds
+/// (so that the track is full of axles).
+fn time_per_step(cfg: &Config, warmup: f64, steps: usize) -> f64 {
+    let mut warm = Config { solver: SolverKind::Fast, ..cfg.clone() };
+    warm.solver = SolverKind::Fast;
+    let mut sim = Simulation::new(&warm).expect("valid configuration");
+    sim.step(warmup).expect("warm-up");
+    let state = sim.state();
+    let mut sim = Simulation::new(cfg).expect("valid configuration");
+    sim.restore(&state).expect("same configuration");
+    sim.step(cfg.dt).expect("first step builds the solver");
+    let start = Instant::now();
+    for _ in 0..steps {
+        sim.step(cfg.dt).expect("step");
+    }
+    start.elapsed().as_secs_f64() / steps as f64
+}
+
+/// The floor: what any Newmark step of the track must do: predictors, one banded
+/// matrix-vector product and the corrector, over the same number of track DOFs.
+fn floor_per_step(elements: usize, steps: usize) -> f64 {
+    let cfg = Config::default();
+    let sys = Simulation::new(&Config { track: TrackConfig { elements, ..cfg.track.clone() }, ..cfg }).unwrap();
+    let n = sys.system().track.dofs();
+    let a: SymBand = sys.system().track.mass.clone();
+    let nm = Newmark::new(1e-4);
+    let (mut q, mut qd, mut qdd) = (vec![1e-3; n], vec![1e-2; n], vec![1.0; n]);
+    let (mut qp, mut vp, mut d) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let start = Instant::now();
+    for _ in 0..steps {
+        nm.predict_all(&q, &qd, &qdd, &mut qp, &mut vp);
+        d.fill(0.0);
+        a.mul_add(1e-12, &qp, &mut d);
+        nm.correct_all(&qp, &vp, &d, &mut q, &mut qd, &mut qdd);
+    }
+    std::hint::black_box((&q, &qd, &qdd));
+    start.elapsed().as_secs_f64() / steps as f64
+}
+
+/// Least-squares slope of log(time) against log(size).
+fn exponent(points: &[(f64, f64)]) -> f64 {
+    let n = points.len() as f64;
+    let (lx, ly): (Vec<f64>, Vec<f64>) = points.iter().map(|(x, y)| (x.ln(), y.ln())).unzip();
+    let (mx, my) = (lx.iter().sum::<f64>() / n, ly.iter().sum::<f64>() / n);
+    let sxy: f64 = lx.iter().zip(&ly).map(|(x, y)| (x - mx) * (y - my)).sum();
+    let sxx: f64 = lx.iter().map(|x| (x - mx) * (x - mx)).sum();
+    sxy / sxx
+}
+
+fn main() {
+    println!("| measurement | value |");
+    println!("| --- | --- |");
+    for contact in [ContactModel::TwoWayHertz, ContactModel::Rigid] {
+        let fast = time_per_step(&paper(contact, SolverKind::Fast), 3.0, 20_000);
+        let reference = time_per_step(&paper(contact, SolverKind::Reference), 3.0, 200);
+        println!(
+            "| fast vs reference solver, paper scenario, {} | {:.1}x ({:.2} us vs {:.0} us per step) |",
+            contact.name(),
+            reference / fast,
+            fast * 1e6,
+            reference * 1e6
+        );
+    }
+    let fast = time_per_step(&paper(ContactModel::TwoWayHertz, SolverKind::Fast), 3.0, 20_000);
+    let floor = floor_per_step(200, 200_000);
+    println!("| full step vs floor (predictors + one banded product + corrector over 402 track DOFs) | {:.2}x ({:.2} us vs {:.2} us) |", fast / floor, fast * 1e6, floor * 1e6);
+    println!("| simulated time / wall time, paper scenario, Rust API, dt = 1e-4 | {:.0}x |", 1e-4 / fast);
+
+    let mut by_elements = vec![];
+    for elements in [200, 800, 3200] {
+        let cfg = Config { track: TrackConfig { elements, ..TrackConfig::default() }, ..Config::default() };
+        let t = time_per_step(&cfg, 3.0, 4_000);
+        println!("| time per step, {elements} elements, 8 vehicles | {:.2} us |", t * 1e6);
+        by_elements.push((elements as f64, t));
+    }
+    println!("| fitted exponent in elements | {:.2} |", exponent(&by_elements));
+    let mut by_vehicles = vec![];
+    for vehicles in [1, 4, 16] {
+        // A track as long as the train, so that every vehicle is on it while timed.
+        let length = 25.0 * vehicles as f64 + 50.0;
+        let elements = (2.0 * length) as usize;
+        let cfg = Config {
+            vehicles,
+            x0: 25.0 * vehicles as f64 + 10.0,
+            track: TrackConfig { length, elements, ..TrackConfig::default() },
+            probes: [length / 4.0, length / 2.0, 0.75 * length],
+            ..Config::default()
+        };
+        let t = time_per_step(&cfg, 0.5, 10_000);
+        println!("| time per step, {vehicles} vehicles on a {length} m track ({elements} elements) | {:.2} us |", t * 1e6);
+        by_vehicles.push((vehicles as f64, t));
+    }
+    println!("| fitted exponent in vehicles (track grows with the train) | {:.2} |", exponent(&by_vehicles));
+
+    let before = LIVE.load(Ordering::Relaxed);
+    PEAK.store(before, Ordering::Relaxed);
+    let mut sim = Simulation::new(&Config::default()).unwrap();
+    sim.step(0.5).unwrap();
+    let peak = PEAK.load(Ordering::Relaxed) - before;
+    println!("| peak heap of one instance, paper scenario | {:.1} KiB |", peak as f64 / 1024.0);
+}

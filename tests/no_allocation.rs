@@ -1,0 +1,54 @@
+//! A step of the fast solver touches no heap: every buffer is sized when the simulation is built.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use traintrack::model::{Config, ContactModel, Simulation};
+
+/// Counts allocations made by the current thread (tests run in parallel threads).
+struct CountingAllocator;
+
+thread_local! {
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+unsafe impl GlobalAlloc for CountingAllocator {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|a| a.set(a.get() + 1));
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: CountingAllocator = CountingAllocator;
+
+fn allocations_during(f: impl FnOnce()) -> usize {
+    let before = ALLOCATIONS.with(|a| a.get());
+    f();
+    ALLOCATIONS.with(|a| a.get()) - before
+}
+
+fn assert_steps_do_not_allocate(contact: ContactModel) {
+    let mut sim = Simulation::new(&Config { contact, ..Config::default() }).unwrap();
+    // The first steps build the stepper for dt; then the train enters and fills the track.
+    sim.step(1e-4).unwrap();
+    let n = allocations_during(|| {
+        for _ in 0..30_000 {
+            sim.step(1e-4).unwrap();
+        }
+    });
+    assert_eq!(n, 0, "{contact:?}: {n} heap allocations in 30000 steps (train entering and on the track)");
+    assert!(sim.vehicle(0).wheelsets[0].position > 50.0, "the train must have entered the track");
+}
+
+#[test]
+fn two_way_hertz_steps_do_not_allocate() {
+    assert_steps_do_not_allocate(ContactModel::TwoWayHertz);
+}
+
+#[test]
+fn rigid_steps_do_not_allocate() {
+    assert_steps_do_not_allocate(ContactModel::Rigid);
+}
