@@ -233,7 +233,7 @@ fn finite(field: &str, x: f64) -> Result<(), ConfigError> {
 }
 
 /// Upper limits that keep one instance within memory and time a host can afford.
-pub const MAX_ELEMENTS: usize = 20_000;
+pub const MAX_ELEMENTS: usize = 10_000;
 pub const MAX_VEHICLES: usize = 64;
 
 impl Config {

@@ -183,9 +183,9 @@ impl Simulation {
         let state = initial_state(&system);
         let mut sim = Self { system, state, steppers: Vec::with_capacity(STEPPER_CACHE) };
         sim.stepper(config.dt).map_err(|e| ConfigError {
-            field: "configuration".into(),
-            value: "(track and vehicle data)".into(),
-            expected: format!("data giving a solvable step system ({e})"),
+            field: "track.elements".into(),
+            value: config.track.elements.to_string(),
+            expected: format!("a model the step solver can set up with solver.dt = {}: {e}", config.dt),
         })?;
         Ok(sim)
     }

@@ -29,6 +29,9 @@ use crate::model::vehicle::{Vector10, DOFS, WHEELSETS};
 
 /// Entries of A⁻¹ below this fraction of its largest entry are dropped from the band.
 const INVERSE_TOLERANCE: f64 = 1e-17;
+/// The stored band of A⁻¹ may hold at most this many numbers (256 MiB): a finer mesh with a
+/// longer step would be refused rather than take the host's memory.
+const MAX_INVERSE_ENTRIES: usize = 1 << 25;
 
 #[derive(Clone, Debug)]
 pub struct FastStepper {
@@ -66,7 +69,17 @@ impl FastStepper {
     pub fn new(sys: &System, nm: Newmark) -> Result<Self, String> {
         let a = sys.track_effective(&nm);
         let factor = BandLdlt::factor(&a).map_err(|e| format!("track matrix not positive definite at DOF {} (pivot {})", e.row, e.pivot))?;
-        let inverse = factor.inverse_band(decay_width(&factor, &sys.track.free));
+        let width = decay_width(&factor, &sys.track.free);
+        let entries = factor.dim().saturating_mul(width + 1);
+        if entries > MAX_INVERSE_ENTRIES {
+            return Err(format!(
+                "the track's influence band of {width} DOFs over {} DOFs needs {} MiB (limit {} MiB): use fewer elements or a shorter step",
+                factor.dim(),
+                entries * 8 >> 20,
+                MAX_INVERSE_ENTRIES * 8 >> 20
+            ));
+        }
+        let inverse = factor.inverse_band(width);
         let coupling = sys.coupling(&nm).map_err(|_| "a vehicle matrix is singular".to_string())?;
         let (n, axles, vehicles) = (sys.track.dofs(), sys.train.axles(), sys.train.vehicles);
         let ws = Workspace {
