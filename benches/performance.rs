@@ -35,8 +35,7 @@ fn paper(contact: ContactModel, solver: SolverKind) -> Config {
 /// Seconds per step of `steps` steps of dt, after the train has run `warmup` seconds
 /// (so that the track is full of axles).
 fn time_per_step(cfg: &Config, warmup: f64, steps: usize) -> f64 {
-    let mut warm = Config { solver: SolverKind::Fast, ..cfg.clone() };
-    warm.solver = SolverKind::Fast;
+    let warm = Config { solver: SolverKind::Fast, ..cfg.clone() };
     let mut sim = Simulation::new(&warm).expect("valid configuration");
     sim.step(warmup).expect("warm-up");
     let state = sim.state();
@@ -98,6 +97,8 @@ fn main() {
     let fast = time_per_step(&paper(ContactModel::TwoWayHertz, SolverKind::Fast), 3.0, 20_000);
     let floor = floor_per_step(200, 200_000);
     println!("| full step vs floor (predictors + one banded product + corrector over 402 track DOFs) | {:.2}x ({:.2} us vs {:.2} us) |", fast / floor, fast * 1e6, floor * 1e6);
+    let bare = time_per_step(&Config { vehicles: 0, ..Config::default() }, 0.1, 50_000);
+    println!("| full step vs a bare-track step (Newmark load, one banded solve, no axles) | {:.2}x ({:.2} us vs {:.2} us) |", fast / bare, fast * 1e6, bare * 1e6);
     println!("| simulated time / wall time, paper scenario, Rust API, dt = 1e-4 | {:.0}x |", 1e-4 / fast);
 
     let mut by_elements = vec![];

@@ -43,6 +43,16 @@ pub struct RailUnderWheels {
     pub d_curvature: Vector4,
 }
 
+/// One vehicle at the start of a step: its predictors, its increment with the rail held at
+/// its prediction (the part of the solution that does not depend on the track), and p_known.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct VehiclePrediction {
+    pub x: Vector10,
+    pub v: Vector10,
+    free: Vector10,
+    pub p_known: Vector4,
+}
+
 /// One vehicle's new state and its contact forces.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct VehicleStep {
@@ -108,19 +118,19 @@ impl Coupling {
         }
     }
 
-    /// p_known from the vehicle's predictors (x*, ẋ*) and the predicted rail.
-    pub fn known_forces(&self, x_pred: &Vector10, v_pred: &Vector10, rail: &RailUnderWheels) -> Vector4 {
+    /// The vehicle's prediction and p_known, from its predictors (x*, ẋ*) and the predicted rail.
+    pub fn predict(&self, x: Vector10, v: Vector10, rail: &RailUnderWheels) -> VehiclePrediction {
         match self {
-            Coupling::Hertz(c) => c.known_forces(x_pred, v_pred, rail),
-            Coupling::Rigid(c) => c.known_forces(x_pred, v_pred, rail),
+            Coupling::Hertz(c) => c.predict(x, v, rail),
+            Coupling::Rigid(c) => c.predict(x, v, rail),
         }
     }
 
     /// The vehicle at the end of the step, once the track increment under it is known.
-    pub fn recover(&self, nm: &Newmark, x_pred: &Vector10, v_pred: &Vector10, rail: &RailUnderWheels) -> VehicleStep {
+    pub fn recover(&self, nm: &Newmark, pred: &VehiclePrediction, rail: &RailUnderWheels) -> VehicleStep {
         match self {
-            Coupling::Hertz(c) => c.recover(nm, x_pred, v_pred, rail),
-            Coupling::Rigid(c) => c.recover(nm, x_pred, v_pred, rail),
+            Coupling::Hertz(c) => c.recover(nm, pred, rail),
+            Coupling::Rigid(c) => c.recover(nm, pred, rail),
         }
     }
 }
@@ -143,25 +153,21 @@ impl HertzCoupling {
         Ok(Self { kh, mats: mats.clone(), a_inv, a_inv_e, t0 })
     }
 
-    /// The vehicle's increment with the rail held at its prediction: A_vv⁻¹ (F - C ẋ* - K x*),
-    /// F = -kH E (V* - W*).
-    fn free_increment(&self, x_pred: &Vector10, v_pred: &Vector10, rail: &RailUnderWheels) -> Vector10 {
+    /// The increment with the rail held at its prediction is A_vv⁻¹ (F - C ẋ* - K x*),
+    /// F = -kH E (V* - W*); then P = kH (V* + that increment - W*) - T0 d.
+    fn predict(&self, x: Vector10, v: Vector10, rail: &RailUnderWheels) -> VehiclePrediction {
         let e = wheelset_selector();
-        let squeeze = x_pred.fixed_rows::<WHEELSETS>(SPRUNG) - rail.w;
-        let load = -(self.mats.damping * v_pred) - self.mats.stiffness * x_pred - self.kh * e * squeeze;
-        self.a_inv * load
+        let squeeze = x.fixed_rows::<WHEELSETS>(SPRUNG) - rail.w;
+        let free = self.a_inv * (-(self.mats.damping * v) - self.mats.stiffness * x - self.kh * e * squeeze);
+        let p_known = self.kh * (squeeze + free.fixed_rows::<WHEELSETS>(SPRUNG));
+        VehiclePrediction { x, v, free, p_known }
     }
 
-    fn known_forces(&self, x_pred: &Vector10, v_pred: &Vector10, rail: &RailUnderWheels) -> Vector4 {
-        let free = self.free_increment(x_pred, v_pred, rail);
-        self.kh * (x_pred.fixed_rows::<WHEELSETS>(SPRUNG) + free.fixed_rows::<WHEELSETS>(SPRUNG) - rail.w)
-    }
-
-    fn recover(&self, nm: &Newmark, x_pred: &Vector10, v_pred: &Vector10, rail: &RailUnderWheels) -> VehicleStep {
-        let d = self.free_increment(x_pred, v_pred, rail) + self.kh * self.a_inv_e * rail.d;
-        let x = x_pred + d;
+    fn recover(&self, nm: &Newmark, pred: &VehiclePrediction, rail: &RailUnderWheels) -> VehicleStep {
+        let d = pred.free + self.kh * self.a_inv_e * rail.d;
+        let x = pred.x + d;
         let p = self.kh * (x.fixed_rows::<WHEELSETS>(SPRUNG) - rail.w - rail.d);
-        VehicleStep { x, xd: v_pred + nm.a1 * d, xdd: nm.a0 * d, p }
+        VehicleStep { x, xd: pred.v + nm.a1 * d, xdd: nm.a0 * d, p }
     }
 }
 
@@ -188,21 +194,21 @@ impl RigidCoupling {
         Ok(Self { speed, mw, mats: mats.clone(), a_rr_inv, c_rv, k_rv, c_vr, k_vr, h_vr, d_v, d_k, blocks })
     }
 
-    /// F - C ẋ* - K x* of the sprung part, without the wheelsets' contribution.
-    fn sprung_load(&self, x_pred: &Vector10, v_pred: &Vector10) -> Vector6 {
+    /// The sprung part's increment with the wheelsets held at rest, A_rr⁻¹ (-C_rr ṙ* - K_rr r*),
+    /// and what the sprung part then pushes on the wheelsets.
+    fn predict(&self, x: Vector10, v: Vector10, rail: &RailUnderWheels) -> VehiclePrediction {
+        let (r, r_t) = (x.fixed_rows::<SPRUNG>(0), v.fixed_rows::<SPRUNG>(0));
         let c = self.mats.damping.fixed_view::<SPRUNG, SPRUNG>(0, 0);
         let k = self.mats.stiffness.fixed_view::<SPRUNG, SPRUNG>(0, 0);
-        -(c * v_pred.fixed_rows::<SPRUNG>(0)) - k * x_pred.fixed_rows::<SPRUNG>(0)
+        let free_r: Vector6 = self.a_rr_inv * (-(c * r_t) - k * r);
+        let sprung_push = self.c_vr * r_t + self.k_vr * r + self.h_vr * free_r;
+        let p_known = -(self.mw * rail.w_tt + self.d_v * rail.w_t + self.d_k * rail.w) - sprung_push;
+        let mut free = Vector10::zeros();
+        free.fixed_rows_mut::<SPRUNG>(0).copy_from(&free_r);
+        VehiclePrediction { x, v, free, p_known }
     }
 
-    fn known_forces(&self, x_pred: &Vector10, v_pred: &Vector10, rail: &RailUnderWheels) -> Vector4 {
-        let sprung_push = self.c_vr * v_pred.fixed_rows::<SPRUNG>(0)
-            + self.k_vr * x_pred.fixed_rows::<SPRUNG>(0)
-            + self.h_vr * self.a_rr_inv * self.sprung_load(x_pred, v_pred);
-        -(self.mw * rail.w_tt + self.d_v * rail.w_t + self.d_k * rail.w) - sprung_push
-    }
-
-    fn recover(&self, nm: &Newmark, x_pred: &Vector10, v_pred: &Vector10, rail: &RailUnderWheels) -> VehicleStep {
+    fn recover(&self, nm: &Newmark, pred: &VehiclePrediction, rail: &RailUnderWheels) -> VehicleStep {
         let v = self.speed;
         let mut wheel = [Vector4::zeros(); 3];
         for j in 0..WHEELSETS {
@@ -213,9 +219,9 @@ impl RigidCoupling {
             }
         }
         let [vw, vw_t, vw_tt] = wheel;
-        let dr = self.a_rr_inv * (self.sprung_load(x_pred, v_pred) - self.c_rv * vw_t - self.k_rv * vw);
-        let r = x_pred.fixed_rows::<SPRUNG>(0) + dr;
-        let r_t = v_pred.fixed_rows::<SPRUNG>(0) + nm.a1 * dr;
+        let dr = pred.free.fixed_rows::<SPRUNG>(0) - self.a_rr_inv * (self.c_rv * vw_t + self.k_rv * vw);
+        let r = pred.x.fixed_rows::<SPRUNG>(0) + dr;
+        let r_t = pred.v.fixed_rows::<SPRUNG>(0) + nm.a1 * dr;
         let r_tt = nm.a0 * dr;
         let stack = |r: Vector6, w: Vector4| Vector10::from_iterator(r.iter().chain(w.iter()).copied());
         let (x, xd, xdd) = (stack(r, vw), stack(r_t, vw_t), stack(r_tt, vw_tt));

@@ -4,6 +4,7 @@
 //! advances by any h > 0 (whole internal steps of dt, then one shorter step), and reports
 //! the responses at the current time.
 
+use super::banded::SymBand;
 use super::config::{Config, ConfigError, ContactModel, SolverKind};
 use super::contact::{Coupling, SingularVehicle};
 use super::newmark::Newmark;
@@ -98,14 +99,17 @@ pub struct System {
     pub track: Track,
     pub train: Train,
     pub vehicle: VehicleMatrices,
+    /// C_tt = c M + mu EI Kb and K_tt = EI Kb + k M.
+    pub track_damping: SymBand,
+    pub track_stiffness: SymBand,
 }
 
 impl System {
     /// Track effective matrix of a Newmark step: K_tt + a0 B_tt + a1 C_tt, eliminated DOFs
     /// replaced by identity rows.
-    pub fn track_effective(&self, nm: &Newmark) -> super::banded::SymBand {
+    pub fn track_effective(&self, nm: &Newmark) -> SymBand {
         let t = &self.config.track;
-        let mut a = super::banded::SymBand::combine(
+        let mut a = SymBand::combine(
             t.ei * (1.0 + nm.a1 * t.mu),
             &self.track.bending,
             t.k + nm.a0 * t.mass + nm.a1 * t.c,
@@ -119,19 +123,11 @@ impl System {
         a
     }
 
-    /// The track's Newmark load from its predictors: -C_tt q̇* - K_tt q*
-    /// = -M (c q̇* + k q*) - Kb (mu EI q̇* + EI q*).
-    pub fn track_predicted_load(&self, q_pred: &[f64], v_pred: &[f64], scratch: &mut [f64], rhs: &mut [f64]) {
-        let t = &self.config.track;
+    /// The track's Newmark load from its predictors: -C_tt q̇* - K_tt q*.
+    pub fn track_predicted_load(&self, q_pred: &[f64], v_pred: &[f64], rhs: &mut [f64]) {
         rhs.fill(0.0);
-        for i in 0..scratch.len() {
-            scratch[i] = t.c * v_pred[i] + t.k * q_pred[i];
-        }
-        self.track.mass.mul_add(-1.0, scratch, rhs);
-        for i in 0..scratch.len() {
-            scratch[i] = t.mu * v_pred[i] + q_pred[i];
-        }
-        self.track.bending.mul_add(-t.ei, scratch, rhs);
+        self.track_damping.mul_add(-1.0, v_pred, rhs);
+        self.track_stiffness.mul_add(-1.0, q_pred, rhs);
     }
 
     pub fn coupling(&self, nm: &Newmark) -> Result<Coupling, SingularVehicle> {
@@ -174,9 +170,13 @@ pub struct Simulation {
 impl Simulation {
     pub fn new(config: &Config) -> Result<Self, ConfigError> {
         config.validate()?;
+        let track = Track::new(&config.track);
+        let t = &config.track;
         let system = System {
             config: config.clone(),
-            track: Track::new(&config.track),
+            track_damping: SymBand::combine(t.c, &track.mass, t.mu * t.ei, &track.bending),
+            track_stiffness: SymBand::combine(t.k, &track.mass, t.ei, &track.bending),
+            track,
             train: Train::new(config),
             vehicle: vehicle::matrices(&config.vehicle),
         };

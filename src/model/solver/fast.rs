@@ -20,7 +20,7 @@
 //! factorization.
 
 use crate::model::banded::{BandLdlt, InverseBand};
-use crate::model::contact::{Coupling, Matrix4, RailUnderWheels, Vector4};
+use crate::model::contact::{Coupling, Matrix4, RailUnderWheels, VehiclePrediction};
 use crate::model::dense_lu::DenseLu;
 use crate::model::newmark::Newmark;
 use crate::model::simulation::{State, System};
@@ -50,16 +50,13 @@ struct Workspace {
     /// Track predictors q*, q̇*.
     q_pred: Vec<f64>,
     v_pred: Vec<f64>,
-    scratch: Vec<f64>,
     rhs: Vec<f64>,
     z: Vec<f64>,
     shapes: Vec<Option<Shape>>,
     /// Indices of the axles on the compliant track, ascending.
     on_track: Vec<usize>,
     rails: Vec<RailUnderWheels>,
-    /// Vehicle predictors (x*, ẋ*).
-    vehicle_pred: Vec<(Vector10, Vector10)>,
-    known: Vec<Vector4>,
+    vehicles: Vec<VehiclePrediction>,
     /// [F0, F1, F2] = [Φ_l, Φ'_l, Φ''_l] A⁻¹ Φ_kᵀ for on-track axles l, k (row-major).
     flexibility: Vec<[f64; 3]>,
     small_rhs: Vec<f64>,
@@ -85,14 +82,12 @@ impl FastStepper {
         let ws = Workspace {
             q_pred: vec![0.0; n],
             v_pred: vec![0.0; n],
-            scratch: vec![0.0; n],
             rhs: vec![0.0; n],
             z: vec![0.0; n],
             shapes: vec![None; axles],
             on_track: Vec::with_capacity(axles),
             rails: vec![RailUnderWheels::default(); vehicles],
-            vehicle_pred: vec![(Vector10::zeros(), Vector10::zeros()); vehicles],
-            known: vec![Vector4::zeros(); vehicles],
+            vehicles: vec![VehiclePrediction::default(); vehicles],
             flexibility: vec![[0.0; 3]; axles * axles],
             small_rhs: vec![0.0; axles],
         };
@@ -117,7 +112,7 @@ impl FastStepper {
     fn load_track(&mut self, sys: &System, state: &State, t1: f64) {
         let (nm, ws) = (&self.nm, &mut self.ws);
         nm.predict_all(&state.q, &state.qd, &state.qdd, &mut ws.q_pred, &mut ws.v_pred);
-        sys.track_predicted_load(&ws.q_pred, &ws.v_pred, &mut ws.scratch, &mut ws.rhs);
+        sys.track_predicted_load(&ws.q_pred, &ws.v_pred, &mut ws.rhs);
         let v = sys.config.speed;
         ws.on_track.clear();
         for iv in 0..sys.train.vehicles {
@@ -141,13 +136,12 @@ impl FastStepper {
                 let i = DOFS * iv + k;
                 (xp[k], vp[k]) = nm.predict(state.x[i], state.xd[i], state.xdd[i]);
             }
-            ws.vehicle_pred[iv] = (xp, vp);
-            ws.known[iv] = self.coupling.known_forces(&xp, &vp, rail);
+            ws.vehicles[iv] = self.coupling.predict(xp, vp, rail);
         }
         let q = sys.train.axle_load;
         for &j in &ws.on_track {
             let s = ws.shapes[j].expect("on-track axle has a shape");
-            s.spread(q + ws.known[j / WHEELSETS][j % WHEELSETS], &mut ws.rhs);
+            s.spread(q + ws.vehicles[j / WHEELSETS].p_known[j % WHEELSETS], &mut ws.rhs);
         }
         for &(d, f) in &sys.config.moving_forces {
             if let Some(s) = sys.track.shape_at(sys.train.front(t1) - d) {
@@ -213,8 +207,7 @@ impl FastStepper {
                     rail.d_curvature[w] = s.curvature(&ws.rhs);
                 }
             }
-            let (xp, vp) = &ws.vehicle_pred[iv];
-            let step = self.coupling.recover(&self.nm, xp, vp, rail);
+            let step = self.coupling.recover(&self.nm, &ws.vehicles[iv], rail);
             let range = DOFS * iv..DOFS * (iv + 1);
             state.x[range.clone()].copy_from_slice(step.x.as_slice());
             state.xd[range.clone()].copy_from_slice(step.xd.as_slice());
