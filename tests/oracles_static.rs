@@ -1,0 +1,117 @@
+//! Static oracles: a point load on a long track (infinite-beam Green's function, model.md 7)
+//! and a train standing on the track (superposition of axle loads; statically determinate vehicle).
+
+mod common;
+
+use common::beam::Beam;
+use common::sim::*;
+use common::{report, report_value};
+use traintrack::model::{Config, ContactModel};
+
+fn beam_of(c: &Config) -> Beam {
+    Beam { ei: c.track.ei, m: c.track.mass, k: c.track.k, c: c.track.c, mu: c.track.mu }
+}
+
+/// Oracle 1: static point load P at x = 50 m of a 100 m track (400 elements), damped run to rest.
+#[test]
+fn static_point_load_matches_infinite_beam() {
+    let mut c = bare_track(100.0, 400);
+    let p = c.axle_load();
+    c.speed = 0.0;
+    c.x0 = 50.0;
+    c.moving_forces = vec![(0.0, p)];
+    c.dt = 1e-3;
+    let beam = beam_of(&c);
+    let mut sim = new_sim(&c);
+    // The damped track settles in a few ms (c / 2m = 1185 1/s); 0.5 s is 500 steps.
+    run(&mut sim, 0.5 - c.dt);
+    let before = sim.track_point(50.0).w;
+    run(&mut sim, 0.5);
+    let w0 = beam.static_w(p, 0.0);
+    let under = sim.track_point(50.0);
+    let e0 = report("static point load w0 (400 el)", pct(under.w, w0, w0));
+    // Settled? (Average acceleration has no numerical dissipation: the stiffest, over-damped FEM
+    // modes keep a tiny step-to-step sign flip (amplification -> -1), so w_t is not a good test of
+    // rest; the step-to-step change of w is.)
+    assert!((under.w - before).abs() < 1e-4 * w0, "not settled: w changed by {:e} m in the last step", under.w - before);
+    assert!(e0 < 0.5, "w(50) = {:.6e} m vs P beta/2k = {:.6e} m: error {e0:.4} % (limit 0.5 %)", under.w, w0);
+    // Shape on both sides, including the sign change beyond x = 3 pi / (4 beta) = 1.95 m.
+    let mut worst = 0.0f64;
+    for d in [0.25, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 7.5] {
+        for x in [50.0 - d, 50.0 + d] {
+            let e = pct(sim.track_point(x).w, beam.static_w(p, x - 50.0), w0);
+            worst = worst.max(e);
+        }
+    }
+    report("static point load shape |w - w_inf| / w0 (400 el)", worst);
+    assert!(worst < 0.5, "static shape: max |w(x) - w_inf(x)| = {worst:.4} % of w0 (limit 0.5 %)");
+    assert!(sim.track_point(52.5).w < 0.0, "uplift expected 2.5 m from the load (cos + sin < 0)");
+}
+
+/// Oracle 8: a standing train (2 vehicles, all 8 axles on the track) settles to the static state.
+/// The vehicle is statically determinate with respect to its wheelsets (bogie pitch, bogie and
+/// body equilibrium force P1 = P2, P3 = P4 and zero secondary spring forces), so at rest P = 0
+/// exactly, V_j = W_j, and the track carries only the static loads Q: W = sum_i Q G(s_j - s_i).
+#[test]
+fn standing_train_settles_on_superposed_static_deflection() {
+    for contact in [ContactModel::TwoWayHertz, ContactModel::Rigid] {
+        let mut c = Config::default();
+        c.vehicles = 2;
+        c.speed = 0.0;
+        c.x0 = 60.0;
+        c.contact = contact;
+        c.dt = 1e-3;
+        let q = c.axle_load();
+        let beam = beam_of(&c);
+        let mut sim = new_sim(&c);
+        run(&mut sim, 10.0);
+        let mut loads = Vec::new();
+        for i in 0..c.vehicles {
+            for ws in sim.vehicle(i).wheelsets {
+                loads.push((ws.position, q));
+            }
+        }
+        let expect_pos = [57.5, 55.0, 40.0, 37.5, 32.5, 30.0, 15.0, 12.5];
+        for (k, (s, _)) in loads.iter().enumerate() {
+            assert!((s - expect_pos[k]).abs() < 1e-12, "axle {k} at {s}, expected {}", expect_pos[k]);
+        }
+        let w_ref = beam.static_w(q, 0.0);
+        let (mut worst_w, mut worst_vw, mut worst_p, mut worst_body) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+        for i in 0..c.vehicles {
+            let vr = sim.vehicle(i);
+            let mut v = [0.0; 4];
+            for (j, ws) in vr.wheelsets.iter().enumerate() {
+                let w = sim.track_point(ws.position).w;
+                let oracle = beam.static_w_sum(&loads, ws.position);
+                worst_w = worst_w.max(pct(w, oracle, oracle));
+                worst_vw = worst_vw.max(pct(ws.z, w, w_ref));
+                worst_p = worst_p.max(100.0 * ws.p.abs() / q);
+                assert!(ws.in_contact, "wheelset {j} of vehicle {i} not in contact");
+                assert!((ws.r - (q + ws.p)).abs() < 1e-9 * q, "R = Q + P violated: R = {}, P = {}", ws.r, ws.p);
+                v[j] = ws.z;
+            }
+            // statics of the determinate vehicle: bogies and body follow the wheelsets rigidly
+            let (a, b) = (c.vehicle.a, c.vehicle.b);
+            let zt = [(v[0] + v[1]) / 2.0, (v[2] + v[3]) / 2.0];
+            let pt = [(v[0] - v[1]) / (2.0 * b), (v[2] - v[3]) / (2.0 * b)];
+            let zc = (zt[0] + zt[1]) / 2.0;
+            let pc = (zt[0] - zt[1]) / (2.0 * a);
+            for (g, bg) in vr.bogies.iter().enumerate() {
+                worst_body = worst_body.max(pct(bg.z, zt[g], w_ref));
+                worst_body = worst_body.max(pct(bg.phi * b, pt[g] * b, w_ref));
+            }
+            worst_body = worst_body.max(pct(vr.body.z, zc, w_ref));
+            worst_body = worst_body.max(pct(vr.body.phi * a, pc * a, w_ref));
+        }
+        let tag = contact.name();
+        report(&format!("standing train W under axles vs superposition ({tag})"), worst_w);
+        report(&format!("standing train |V - W| / w0 ({tag})"), worst_vw);
+        report(&format!("standing train |P| / Q ({tag})"), worst_p);
+        report(&format!("standing train bogie/body vs rigid-follower statics, / w0 ({tag})"), worst_body);
+        report_value(&format!("standing train ({tag})"), "W at axle 1 (m)", sim.track_point(57.5).w);
+        assert!(worst_w < 1.0, "{tag}: W under axles vs superposition: {worst_w:.4} % (limit 1 %)");
+        assert!(worst_vw < 0.01, "{tag}: |V - W| = {worst_vw:.3e} % of w0 (limit 0.01 %)");
+        assert!(worst_p < 0.01, "{tag}: |P| = {worst_p:.3e} % of Q (limit 0.01 %)");
+        assert!(worst_body < 0.01, "{tag}: bogie/body static positions off by {worst_body:.3e} % of w0 (limit 0.01 %)");
+    }
+}
