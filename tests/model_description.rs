@@ -46,6 +46,16 @@ fn parameter_start_values_equal_the_defaults_the_binary_uses() {
 }
 
 #[test]
+fn integer_limits_in_the_xml_are_the_ones_the_binary_enforces() {
+    let limits = |name: &str| {
+        let element = scalar_variables().into_iter().find(|e| attribute(e, "name") == Some(name)).unwrap();
+        (attribute(element, "min").unwrap().parse::<usize>().unwrap(), attribute(element, "max").unwrap().parse::<usize>().unwrap())
+    };
+    assert_eq!(limits("track.elements"), (2, traintrack::model::config::MAX_ELEMENTS));
+    assert_eq!(limits("vehicles"), (0, traintrack::traintrack::MAX_VEHICLES));
+}
+
+#[test]
 fn defaults_match_model_md() {
     // Independent of the XML: the numbers of model.md sections 2-5.
     let mut model = TrainTrack::new();
