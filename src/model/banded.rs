@@ -58,36 +58,42 @@ impl SymBand {
 
     /// y += alpha * A x.
     pub fn mul_add(&self, alpha: f64, x: &[f64], y: &mut [f64]) {
+        self.mul_add_with(alpha, x, None, y);
+    }
+
+    /// out += alpha (A x + B y) in one pass over both bands (B of the same size).
+    pub fn mul_add_pair(alpha: f64, a: &SymBand, x: &[f64], b: &SymBand, y: &[f64], out: &mut [f64]) {
+        a.mul_add_with(alpha, x, Some((b, y)), out);
+    }
+
+    fn mul_add_with(&self, alpha: f64, x: &[f64], second: Option<(&SymBand, &[f64])>, y: &mut [f64]) {
         let n = self.dim();
         assert!(x.len() == n && y.len() == n, "banded product: {n} x {n} matrix, vectors of {} and {}", x.len(), y.len());
-        let u = &self.upper;
-        let edge = |i: usize| {
-            let mut acc = 0.0;
-            for j in i.saturating_sub(HALF_BAND)..(i + HALF_BAND + 1).min(n) {
-                acc += self.get(i, j) * x[j];
+        let row_product = |m: &SymBand, x: &[f64], i: usize| {
+            let u = &m.upper;
+            if i < HALF_BAND || i + HALF_BAND >= n {
+                let mut acc = 0.0;
+                for j in i.saturating_sub(HALF_BAND)..(i + HALF_BAND + 1).min(n) {
+                    acc += m.get(i, j) * x[j];
+                }
+                return acc;
             }
-            acc
-        };
-        if n < 2 * HALF_BAND + 1 {
-            for i in 0..n {
-                y[i] += alpha * edge(i);
-            }
-            return;
-        }
-        for i in (0..HALF_BAND).chain(n - HALF_BAND..n) {
-            y[i] += alpha * edge(i);
-        }
-        // Interior rows, unrolled: the lower half of row i is the upper band of rows i-3..i-1.
-        for i in HALF_BAND..n - HALF_BAND {
+            // The lower half of row i is the upper band of rows i-3..i-1.
             let r = &u[i];
-            let acc = r[0] * x[i]
-                + r[1] * x[i + 1]
-                + r[2] * x[i + 2]
-                + r[3] * x[i + 3]
-                + u[i - 1][1] * x[i - 1]
-                + u[i - 2][2] * x[i - 2]
-                + u[i - 3][3] * x[i - 3];
-            y[i] += alpha * acc;
+            r[0] * x[i] + r[1] * x[i + 1] + r[2] * x[i + 2] + r[3] * x[i + 3] + u[i - 1][1] * x[i - 1] + u[i - 2][2] * x[i - 2] + u[i - 3][3] * x[i - 3]
+        };
+        match second {
+            None => {
+                for i in 0..n {
+                    y[i] += alpha * row_product(self, x, i);
+                }
+            }
+            Some((b, z)) => {
+                assert!(b.dim() == n && z.len() == n, "banded pair product: sizes differ");
+                for i in 0..n {
+                    y[i] += alpha * (row_product(self, x, i) + row_product(b, z, i));
+                }
+            }
         }
     }
 
@@ -184,10 +190,10 @@ impl BandLdlt {
         x[last - 1] = x[last - 1] * inv[last - 1] - b[last - 1][1] * x[last];
         x[last - 2] = x[last - 2] * inv[last - 2] - b[last - 2][2] * x[last] - b[last - 2][1] * x[last - 1];
         let (mut y3, mut y2, mut y1) = (x[last], x[last - 1], x[last - 2]);
-        for i in (0..n - HALF_BAND).rev() {
-            let r = &b[i];
-            let v = (x[i] * inv[i] - r[3] * y3 - r[2] * y2) - r[1] * y1;
-            x[i] = v;
+        let rows = x[..n - HALF_BAND].iter_mut().zip(&b[..n - HALF_BAND]).zip(&inv[..n - HALF_BAND]);
+        for ((xi, r), d) in rows.rev() {
+            let v = (*xi * d - r[3] * y3 - r[2] * y2) - r[1] * y1;
+            *xi = v;
             (y3, y2, y1) = (y2, y1, v);
         }
     }
@@ -213,32 +219,46 @@ impl BandLdlt {
     pub fn inverse_band(&self, width: usize) -> InverseBand {
         let n = self.dim();
         let width = width.min(n - 1).max(HALF_BAND);
-        let mut z = InverseBand { width, upper: vec![0.0; n * (width + 1)] };
+        // upper[i * (width + 1) + d] = Z[i][i + d], filled from the last row up.
+        let mut upper = vec![0.0; n * (width + 1)];
+        let at = |upper: &[f64], i: usize, d: usize| upper[i * (width + 1) + d];
         for i in (0..n).rev() {
             for d in (0..=width.min(n - 1 - i)).rev() {
                 let mut s = if d == 0 { self.inv_diag[i] } else { 0.0 };
                 for m in 1..=HALF_BAND.min(n - 1 - i) {
                     // Z[i+m][i+d], from rows already computed (both indices > i or symmetric).
-                    let zij = if d >= m { z.upper_at(i + m, d - m) } else { z.upper_at(i + d, m - d) };
-                    s -= self.lower[i + m][m] * zij;
+                    let zij = if d >= m { at(&upper, i + m, d - m) } else { at(&upper, i + d, m - d) };
+                    s -= self.below[i][m] * zij;
                 }
-                z.upper[i * (width + 1) + d] = s;
+                upper[i * (width + 1) + d] = s;
             }
         }
-        z
+        InverseBand::from_upper(n, width, &upper)
     }
 }
 
-/// Upper band of a symmetric inverse: `Z[i][i + d]` for d = 0..=width; zero beyond.
+/// The band of a symmetric inverse, |i - j| <= width, stored by full rows so that any column
+/// (= row, by symmetry) is one contiguous slice; zero beyond the band.
 #[derive(Clone, Debug)]
 pub struct InverseBand {
+    n: usize,
     width: usize,
-    upper: Vec<f64>,
+    /// rows[i * (2 width + 1) + (j + width - i)] = Z[i][j].
+    rows: Vec<f64>,
 }
 
 impl InverseBand {
-    fn upper_at(&self, i: usize, d: usize) -> f64 {
-        self.upper[i * (self.width + 1) + d]
+    fn from_upper(n: usize, width: usize, upper: &[f64]) -> Self {
+        let stride = 2 * width + 1;
+        let mut rows = vec![0.0; n * stride];
+        for i in 0..n {
+            for d in 0..=width.min(n - 1 - i) {
+                let z = upper[i * (width + 1) + d];
+                rows[i * stride + width + d] = z;
+                rows[(i + d) * stride + width - d] = z;
+            }
+        }
+        Self { n, width, rows }
     }
 
     pub fn width(&self) -> usize {
@@ -247,12 +267,20 @@ impl InverseBand {
 
     /// Z[i][j], zero beyond the stored band.
     pub fn get(&self, i: usize, j: usize) -> f64 {
-        let (lo, hi) = if i <= j { (i, j) } else { (j, i) };
-        if hi - lo > self.width {
+        if i.abs_diff(j) > self.width {
             0.0
         } else {
-            self.upper_at(lo, hi - lo)
+            self.rows[i * (2 * self.width + 1) + j + self.width - i]
         }
+    }
+
+    /// Column j within the band: (first row index, Z[first..first + len][j]).
+    pub fn column(&self, j: usize) -> (usize, &[f64]) {
+        let stride = 2 * self.width + 1;
+        let first = j.saturating_sub(self.width);
+        let last = (j + self.width).min(self.n - 1);
+        let row = &self.rows[j * stride..(j + 1) * stride];
+        (first, &row[first + self.width - j..=last + self.width - j])
     }
 }
 
@@ -301,7 +329,14 @@ mod tests {
         }
         let narrow = f.inverse_band(5);
         assert_eq!(narrow.get(3, 7), z.get(3, 7));
-        assert_eq!(narrow.get(3, 9), 0.0);
+        assert_eq!(narrow.get(9, 3), 0.0);
+        let (first, col) = narrow.column(2);
+        assert_eq!((first, col.len()), (0, 8));
+        for (k, zk) in col.iter().enumerate() {
+            assert_eq!(*zk, z.get(first + k, 2));
+        }
+        let (first, col) = narrow.column(n - 1);
+        assert_eq!((first, col.len()), (n - 6, 6));
     }
 
     #[test]

@@ -126,8 +126,7 @@ impl System {
     /// The track's Newmark load from its predictors: -C_tt q̇* - K_tt q*.
     pub fn track_predicted_load(&self, q_pred: &[f64], v_pred: &[f64], rhs: &mut [f64]) {
         rhs.fill(0.0);
-        self.track_damping.mul_add(-1.0, v_pred, rhs);
-        self.track_stiffness.mul_add(-1.0, q_pred, rhs);
+        SymBand::mul_add_pair(-1.0, &self.track_damping, v_pred, &self.track_stiffness, q_pred, rhs);
     }
 
     pub fn coupling(&self, nm: &Newmark) -> Result<Coupling, SingularVehicle> {
@@ -396,6 +395,8 @@ fn initial_state(sys: &System) -> State {
     state
 }
 
+/// A NaN or an infinity anywhere makes the sum non-finite (finite values that overflow the
+/// sum are far outside any physical state, and are refused too).
 fn state_is_finite(s: &State) -> bool {
-    [&s.q, &s.qd, &s.qdd, &s.x, &s.xd, &s.xdd, &s.p].iter().all(|v| v.iter().all(|x| x.is_finite()))
+    [&s.q, &s.qd, &s.qdd, &s.x, &s.xd, &s.xdd, &s.p].iter().all(|v| v.iter().sum::<f64>().is_finite())
 }
