@@ -1,0 +1,181 @@
+"""Figures 4-9 of the paper, redrawn from the FMU runs (matplotlib, Agg backend)."""
+
+import os
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+AXLES = (2.5, 5.0, 20.0, 22.5)
+KH_COLOURS = {1.4e7: "tab:red", 1.4e8: "tab:blue", 1.4e9: "tab:green"}
+DPI = 100
+
+FIGS = {
+    "fig4": "fig4_track_L4_velocity_acceleration.png",
+    "fig5": "fig5_track_L4_acceleration_zoom.png",
+    "fig6": "fig6_front_bogie_displacement.png",
+    "fig7": "fig7_body_acceleration.png",
+    "fig8": "fig8_front_wheelset_kH.png",
+    "fig9": "fig9_front_bogie_kH.png",
+}
+
+
+def find(results, speed, contact, kH=None, elements=None):
+    for r in results.values():
+        run = r.run
+        if abs(run.speed - speed) > 1e-9 or run.contact != contact:
+            continue
+        if contact == 1 and kH is not None and abs(run.kH - kH) > 1e-3 * kH:
+            continue
+        if elements is not None and run.elements != elements:
+            continue
+        return r
+    return None
+
+
+def colour(kH):
+    return KH_COLOURS.get(kH, None)
+
+
+def _vlines(ax, times, labels=None):
+    for i, t in enumerate(times):
+        ax.axvline(t, color="0.6", ls=":", lw=0.8, label=labels if (labels and i == 0) else None)
+
+
+def _save(fig, out, key):
+    path = os.path.join(out, FIGS[key])
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+    return path
+
+
+def make_all(cfg, results, out):
+    v = cfg.fig_speed
+    L = cfg.length
+    ne = cfg.elements
+    H = find(results, v, 1, cfg.base_kH, ne)
+    R = find(results, v, 2, None, ne)
+    hl = f"two-way Hertz, kH = {cfg.base_kH:.1e} N/m"
+    paths = {}
+    xp = 0.25 * L
+    lw_r, lw_h = 1.1, 0.8
+
+    # fig 4: track velocity and acceleration at L/4
+    fig, axs = plt.subplots(2, 1, figsize=(10, 6.5), sharex=True)
+    axs[0].plot(R.t, R["probe[1].v"] * 1e3, "k", lw=lw_r, label="rigid contact")
+    axs[0].plot(H.t, H["probe[1].v"] * 1e3, "tab:orange", lw=lw_h, label=hl, alpha=0.85)
+    axs[0].set_ylabel("track velocity at x = L/4 [mm/s]\n(positive down)")
+    axs[1].plot(R.t, R["probe[1].a"], "k", lw=lw_r, label="rigid contact")
+    axs[1].plot(H.t, H["probe[1].a"], "tab:orange", lw=lw_h, label=hl, alpha=0.85)
+    axs[1].set_ylabel("track acceleration at x = L/4 [m/s$^2$]\n(positive down)")
+    axs[1].set_xlabel("time t [s]")
+    for ax in axs:
+        ax.grid(alpha=0.3)
+        ax.legend(loc="upper right", fontsize=8)
+    axs[0].set_title(f"Fig. 4: track vibration at x = L/4 = {xp:g} m, v = {v:g} m/s, "
+                     f"{cfg.vehicles} vehicles, {ne} elements")
+    paths["fig4"] = _save(fig, out, "fig4")
+
+    # fig 5: zoomed acceleration around the first bogie passing the probe
+    tc = (xp + 0.5 * (AXLES[0] + AXLES[1])) / v
+    t0, t1 = tc - 0.15, tc + 0.15
+    fig, ax = plt.subplots(figsize=(10, 4.5))
+    for r, c, lw, lab in ((R, "k", lw_r, "rigid contact"), (H, "tab:orange", lw_h, hl)):
+        m = (r.t >= t0) & (r.t <= t1)
+        ax.plot(r.t[m], r["probe[1].a"][m], c, lw=lw, label=lab, marker="." if cfg.name == "quick" else None)
+    _vlines(ax, [(xp + d) / v for d in AXLES[:2]], "axle of vehicle 1 over the probe")
+    ax.set_xlim(t0, t1)
+    ax.set_xlabel("time t [s]")
+    ax.set_ylabel("track acceleration at x = L/4 [m/s$^2$] (positive down)")
+    ax.set_title(f"Fig. 5: fragment of the track acceleration at x = L/4, front bogie of vehicle 1 "
+                 f"passing (v = {v:g} m/s)")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="upper right", fontsize=8)
+    paths["fig5"] = _save(fig, out, "fig5")
+
+    t_in = AXLES[0] / v
+    t_out_last = (L + AXLES[-1]) / v
+    marks = [t_in, (L + AXLES[0]) / v, t_out_last]
+
+    # fig 6: front bogie displacement of vehicle 1
+    fig, ax = plt.subplots(figsize=(10, 4.5))
+    ax.plot(R.t, R["vehicle[1].bogie[1].z"] * 1e3, "k", lw=lw_r, label="rigid contact")
+    ax.plot(H.t, H["vehicle[1].bogie[1].z"] * 1e3, "tab:orange", lw=lw_h, label=hl, alpha=0.9)
+    _vlines(ax, marks, "first axle enters / first and last axle leave the section")
+    ax.set_xlabel("time t [s]")
+    ax.set_ylabel("front bogie displacement z_t1 [mm]\n(positive down, from static equilibrium)")
+    ax.set_title(f"Fig. 6: vertical vibration of the front bogie of vehicle 1 (v = {v:g} m/s)")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="upper right", fontsize=8)
+    paths["fig6"] = _save(fig, out, "fig6")
+
+    # fig 7: body acceleration of vehicle 1
+    fig, ax = plt.subplots(figsize=(10, 4.5))
+    ax.plot(R.t, R["vehicle[1].body.a"], "k", lw=lw_r, label="rigid contact")
+    ax.plot(H.t, H["vehicle[1].body.a"], "tab:orange", lw=lw_h, label=hl, alpha=0.9)
+    _vlines(ax, marks, "first axle enters / first and last axle leave the section")
+    ax.set_xlabel("time t [s]")
+    ax.set_ylabel("body bounce acceleration [m/s$^2$]\n(positive down)")
+    ax.set_title(f"Fig. 7: acceleration of the body of vehicle 1 (v = {v:g} m/s)")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="upper right", fontsize=8)
+    paths["fig7"] = _save(fig, out, "fig7")
+
+    # fig 8 and 9: kH study at the second speed
+    v2 = cfg.kh_speed
+    R2 = find(results, v2, 2, None, ne)
+    Hs = [(kH, find(results, v2, 1, kH, ne)) for kH in cfg.kHs]
+    t_in2 = AXLES[0] / v2
+    t_out2 = (L + AXLES[0]) / v2
+    t_end = R2.t[-1]
+
+    def kh_plot(ax, var, t0=None, t1=None):
+        for lab, r, c, lw in [("rigid contact", R2, "k", 1.3)] + \
+                [(f"Hertz kH = {kH:.1e} N/m", r, colour(kH), 0.9) for kH, r in Hs]:
+            m = np.ones_like(r.t, dtype=bool)
+            if t0 is not None:
+                m = (r.t >= t0) & (r.t <= t1)
+            ax.plot(r.t[m], r[var][m] * 1e3, color=c, lw=lw, label=lab)
+        if t0 is not None:
+            ax.set_xlim(t0, t1)
+        ax.grid(alpha=0.3)
+
+    fig, axs = plt.subplots(3, 1, figsize=(10, 10))
+    kh_plot(axs[0], "vehicle[1].wheelset[1].z")
+    _vlines(axs[0], [t_in2, t_out2], "front wheelset enters / leaves the section")
+    axs[0].set_title(f"Fig. 8: front wheelset of vehicle 1 vs Hertz stiffness (v = {v2:g} m/s)")
+    z0, z1 = max(0.0, t_in2 - 0.01), min(t_end, t_in2 + 0.25)
+    kh_plot(axs[1], "vehicle[1].wheelset[1].z", z0, z1)
+    _vlines(axs[1], [t_in2, (AXLES[1]) / v2], "axle 1 / axle 2 enter")
+    axs[1].set_title("zoom: entering the compliant section (local wheelset vibration)")
+    e0, e1 = max(0.0, t_out2 - 0.03), min(t_end, t_out2 + 0.3)
+    if e1 > e0 + 0.02:
+        kh_plot(axs[2], "vehicle[1].wheelset[1].z", e0, e1)
+        _vlines(axs[2], [t_out2], "front wheelset leaves the section")
+        axs[2].set_title("zoom: leaving the compliant section (free local vibration on rigid ground)")
+    else:
+        axs[2].text(0.5, 0.5, "run too short to leave the section", ha="center", transform=axs[2].transAxes)
+    for ax in axs:
+        ax.set_xlabel("time t [s]")
+        ax.set_ylabel("wheelset displacement V_1 [mm]\n(positive down)")
+        ax.legend(loc="upper right", fontsize=8)
+    paths["fig8"] = _save(fig, out, "fig8")
+
+    fig, axs = plt.subplots(2, 1, figsize=(10, 7.5))
+    kh_plot(axs[0], "vehicle[1].bogie[1].z")
+    _vlines(axs[0], [t_in2, t_out2, (L + AXLES[-1]) / v2], "first axle enters / first and last leave")
+    axs[0].set_title(f"Fig. 9: front bogie of vehicle 1 vs Hertz stiffness (v = {v2:g} m/s)")
+    b0, b1 = max(0.0, t_out2 - 0.1), min(t_end, t_out2 + 1.2)
+    if b1 > b0 + 0.05:
+        kh_plot(axs[1], "vehicle[1].bogie[1].z", b0, b1)
+        _vlines(axs[1], [t_out2, (L + AXLES[1]) / v2], "axles of the front bogie leave")
+        axs[1].set_title("zoom: leaving the section")
+    for ax in axs:
+        ax.set_xlabel("time t [s]")
+        ax.set_ylabel("front bogie displacement z_t1 [mm]\n(positive down)")
+        ax.legend(loc="upper right", fontsize=8)
+    paths["fig9"] = _save(fig, out, "fig9")
+    return paths
