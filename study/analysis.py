@@ -63,23 +63,73 @@ def _moving_average(y, n):
     return np.convolve(yp, k, mode="valid")
 
 
-def local_vibration(t, y, fmin=6.0):
-    """Dominant frequency and exponential decay of a transient y(t) (e.g. the contact compression
-    P/kH of a wheelset after it enters or leaves the section).
+def lowpass(t, y, fc):
+    """Brick-wall FFT low-pass at fc (Hz) of a uniformly sampled signal (mean and trend kept)."""
+    y = np.asarray(y, dtype=float)
+    n = y.size
+    if n < 4:
+        return y.copy()
+    dt = float(t[1] - t[0])
+    x = np.arange(n)
+    lin = y[0] + (y[-1] - y[0]) * x / (n - 1)
+    Y = np.fft.rfft(y - lin)
+    f = np.fft.rfftfreq(n, dt)
+    Y[f > fc] = 0.0
+    return np.fft.irfft(Y, n) + lin
 
-    1. dominant frequency f_fft: the largest peak above fmin of the Hann-windowed spectrum;
-    2. high-pass: y minus its moving average over one period 1/f_fft (removes slow bogie motion);
-    3. f_zc from the mean spacing of the zero crossings of the high-passed signal;
-    4. decay rate sigma (1/s) from a least-squares fit of ln|extremum| vs time, from the largest
-       extremum on while the extrema stay above 2 % of it; log decrement delta = sigma / f_zc.
+
+def fit_damped(t, y, f_guess, sig_max=400.0):
+    """Least-squares fit y ~ exp(-s t) (A cos 2pi f t + B sin 2pi f t) + C + D t over a grid of
+    (f, s), the linear coefficients solved exactly. Returns f, s, amplitude at t[0], rms residual."""
+    tt = np.asarray(t, float) - t[0]
+    y = np.asarray(y, float)
+    best = (np.inf, f_guess, 0.0, 0.0)
+    fs = f_guess * np.linspace(0.6, 1.5, 46)
+    ss = np.linspace(0.0, sig_max, 81)
+    base = np.column_stack([np.ones_like(tt), tt])
+    for f in fs:
+        c, s_ = np.cos(2 * np.pi * f * tt), np.sin(2 * np.pi * f * tt)
+        for sg in ss:
+            e = np.exp(-sg * tt)
+            X = np.column_stack([e * c, e * s_, base])
+            coef, res, *_ = np.linalg.lstsq(X, y, rcond=None)
+            r = float(res[0]) if res.size else float(np.sum((X @ coef - y) ** 2))
+            if r < best[0]:
+                best = (r, f, sg, float(np.hypot(coef[0], coef[1])))
+    # refine around the best grid point
+    r0, f0, s0, a0 = best
+    df, ds = fs[1] - fs[0], ss[1] - ss[0]
+    for f in np.linspace(f0 - df, f0 + df, 11):
+        c, s_ = np.cos(2 * np.pi * f * tt), np.sin(2 * np.pi * f * tt)
+        for sg in np.linspace(max(0.0, s0 - ds), s0 + ds, 11):
+            e = np.exp(-sg * tt)
+            X = np.column_stack([e * c, e * s_, base])
+            coef, res, *_ = np.linalg.lstsq(X, y, rcond=None)
+            r = float(res[0]) if res.size else float(np.sum((X @ coef - y) ** 2))
+            if r < best[0]:
+                best = (r, f, sg, float(np.hypot(coef[0], coef[1])))
+    r, f, sg, a = best
+    return f, sg, a, float(np.sqrt(r / max(1, y.size)))
+
+
+def local_vibration(t, y, fmin=6.0, threshold=0.01):
+    """Dominant frequency and exponential decay of a transient y(t) (e.g. the contact compression
+    P/kH = V - W of a wheelset, in mm, after it enters or leaves the section).
+
+    1. f_fft: the largest peak above fmin of the Hann-windowed, detrended spectrum;
+    2. from the largest extremum of the detrended signal to the end of the window, a least-squares
+       fit of a damped sinusoid plus a linear trend gives f (Hz), the decay rate sigma (1/s) and the
+       amplitude a0 at the fit start; delta = sigma/f is the logarithmic decrement per cycle;
+    3. t_settle: time from the window start until the fitted envelope a0 exp(-sigma t) falls below
+       `threshold` (same unit as y); inf if it never does.
     Returns a dict; NaN where the window is too short."""
-    out = {"f_fft": float("nan"), "f_zc": float("nan"), "sigma": float("nan"),
-           "delta": float("nan"), "amp0": float("nan"), "n_ext": 0}
+    nan = float("nan")
+    out = {"f_fft": nan, "f": nan, "sigma": nan, "delta": nan, "amp0": nan, "t_settle": nan,
+           "resid": nan}
     t = np.asarray(t, dtype=float)
     y = np.asarray(y, dtype=float)
-    if t.size < 16:
+    if t.size < 32:
         return out
-    dt = float(t[1] - t[0])
     y = y - np.polyval(np.polyfit(t - t[0], y, 1), t - t[0])
     f, amp = spectrum(t, y)
     sel = f >= fmin
@@ -87,36 +137,17 @@ def local_vibration(t, y, fmin=6.0):
         return out
     f0 = float(f[sel][np.argmax(amp[sel])])
     out["f_fft"] = f0
-    yh = y - _moving_average(y, round(1.0 / (f0 * dt)))
-    # zero crossings (linear interpolation)
-    s = np.signbit(yh)
-    idx = np.nonzero(s[1:] != s[:-1])[0]
-    if idx.size >= 3:
-        tz = t[idx] - yh[idx] * dt / (yh[idx + 1] - yh[idx])
-        out["f_zc"] = float(1.0 / (2.0 * np.mean(np.diff(tz))))
-    # extrema between consecutive zero crossings
-    ext_t, ext_a = [], []
-    for i0, i1 in zip(idx[:-1], idx[1:]):
-        seg = np.abs(yh[i0 + 1:i1 + 1])
-        if seg.size:
-            k = int(np.argmax(seg))
-            ext_t.append(t[i0 + 1 + k])
-            ext_a.append(seg[k])
-    ext_t, ext_a = np.array(ext_t), np.array(ext_a)
-    if ext_a.size >= 3:
-        k0 = int(np.argmax(ext_a))
-        et, ea = ext_t[k0:], ext_a[k0:]
-        keep = ea >= 0.02 * ea[0]
-        # stop at the first extremum below the threshold
-        stop = np.argmin(keep) if not keep.all() else keep.size
-        et, ea = et[:stop], ea[:stop]
-        out["amp0"] = float(ea[0])
-        out["n_ext"] = int(ea.size)
-        if ea.size >= 3:
-            slope = np.polyfit(et - et[0], np.log(ea), 1)[0]
-            out["sigma"] = float(-slope)
-            fz = out["f_zc"] if np.isfinite(out["f_zc"]) else f0
-            out["delta"] = float(-slope / fz)
+    k0 = int(np.argmax(np.abs(y)))
+    if t.size - k0 < max(16, int(2.0 / (f0 * (t[1] - t[0])))):
+        k0 = 0
+    ff, sg, a0, res = fit_damped(t[k0:], y[k0:], f0)
+    out.update(f=ff, sigma=sg, delta=sg / ff, amp0=a0, resid=res)
+    if a0 <= threshold:
+        out["t_settle"] = float(t[k0] - t[0])
+    elif sg > 0:
+        out["t_settle"] = float(t[k0] - t[0] + np.log(a0 / threshold) / sg)
+    else:
+        out["t_settle"] = float("inf")
     return out
 
 

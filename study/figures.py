@@ -100,29 +100,27 @@ def make_all(cfg, results, out):
     t_out_last = (L + AXLES[-1]) / v
     marks = [t_in, (L + AXLES[0]) / v, t_out_last]
 
-    # fig 6: front bogie displacement of vehicle 1
-    fig, ax = plt.subplots(figsize=(10, 4.5))
-    ax.plot(R.t, R["vehicle[1].bogie[1].z"] * 1e3, "k", lw=lw_r, label="rigid contact")
-    ax.plot(H.t, H["vehicle[1].bogie[1].z"] * 1e3, "tab:orange", lw=lw_h, label=hl, alpha=0.9)
-    _vlines(ax, marks, "first axle enters / first and last axle leave the section")
-    ax.set_xlabel("time t [s]")
-    ax.set_ylabel("front bogie displacement z_t1 [mm]\n(positive down, from static equilibrium)")
-    ax.set_title(f"Fig. 6: vertical vibration of the front bogie of vehicle 1 (v = {v:g} m/s)")
-    ax.grid(alpha=0.3)
-    ax.legend(loc="upper right", fontsize=8)
-    paths["fig6"] = _save(fig, out, "fig6")
+    def pair_fig(var, scale, ylab, title, key):
+        fig, axs = plt.subplots(2, 1, figsize=(10, 7), sharex=True, gridspec_kw={"height_ratios": [2, 1]})
+        axs[0].plot(R.t, R[var] * scale, "k", lw=lw_r, label="rigid contact")
+        axs[0].plot(H.t, H[var] * scale, "tab:orange", lw=lw_h, label=hl, alpha=0.9)
+        _vlines(axs[0], marks, "first axle enters / first and last axle leave the section")
+        axs[0].set_ylabel(ylab)
+        axs[0].set_title(title)
+        axs[1].plot(H.t, (H[var] - R[var]) * scale, "tab:purple", lw=0.7, label="Hertz - rigid")
+        _vlines(axs[1], marks)
+        axs[1].set_ylabel("difference\n" + ylab.split("\n")[0].split(" [")[-1].join(["[", ""]))
+        axs[1].set_xlabel("time t [s]")
+        for ax in axs:
+            ax.grid(alpha=0.3)
+            ax.legend(loc="upper right", fontsize=8)
+        return _save(fig, out, key)
 
-    # fig 7: body acceleration of vehicle 1
-    fig, ax = plt.subplots(figsize=(10, 4.5))
-    ax.plot(R.t, R["vehicle[1].body.a"], "k", lw=lw_r, label="rigid contact")
-    ax.plot(H.t, H["vehicle[1].body.a"], "tab:orange", lw=lw_h, label=hl, alpha=0.9)
-    _vlines(ax, marks, "first axle enters / first and last axle leave the section")
-    ax.set_xlabel("time t [s]")
-    ax.set_ylabel("body bounce acceleration [m/s$^2$]\n(positive down)")
-    ax.set_title(f"Fig. 7: acceleration of the body of vehicle 1 (v = {v:g} m/s)")
-    ax.grid(alpha=0.3)
-    ax.legend(loc="upper right", fontsize=8)
-    paths["fig7"] = _save(fig, out, "fig7")
+    paths["fig6"] = pair_fig("vehicle[1].bogie[1].z", 1e3,
+                             "front bogie displacement z_t1 [mm]\n(positive down, from static equilibrium)",
+                             f"Fig. 6: vertical vibration of the front bogie of vehicle 1 (v = {v:g} m/s)", "fig6")
+    paths["fig7"] = pair_fig("vehicle[1].body.a", 1.0, "body bounce acceleration [m/s$^2$]\n(positive down)",
+                             f"Fig. 7: acceleration of the body of vehicle 1 (v = {v:g} m/s)", "fig7")
 
     # fig 8 and 9: kH study at the second speed
     v2 = cfg.kh_speed

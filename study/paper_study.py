@@ -197,19 +197,35 @@ def run_all(cfg, fmu, out, jobs):
     return results, time.perf_counter() - t_start
 
 
+def load_csv(cfg, out):
+    results = {}
+    for r in scenarios(cfg):
+        path = os.path.join(out, "csv", r.name + ".csv")
+        with open(path) as f:
+            cols = [h.rsplit(" [", 1)[0] for h in f.readline().strip().split(",")]
+        results[r.name] = Result(r, cols, np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2))
+        print(f"[study] loaded {path}", flush=True)
+    return results
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--fmu", required=True, help="path to TrainTrack.fmu")
     p.add_argument("--out", required=True, help="output directory")
     p.add_argument("--quick", action="store_true", help="tiny scenario for the tests (seconds)")
+    p.add_argument("--from-csv", action="store_true",
+                   help="do not simulate: re-analyse the CSVs of an earlier run in DIR/csv")
     p.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1),
                    help="parallel simulations (default: min(2, CPUs))")
     a = p.parse_args(argv)
-    if not os.path.isfile(a.fmu):
+    if not a.from_csv and not os.path.isfile(a.fmu):
         p.error(f"FMU not found: {a.fmu} (build it with `make fmu`)")
     cfg = QUICK if a.quick else FULL
     os.makedirs(a.out, exist_ok=True)
-    results, wall = run_all(cfg, a.fmu, a.out, max(1, a.jobs))
+    if a.from_csv:
+        results, wall = load_csv(cfg, a.out), 0.0
+    else:
+        results, wall = run_all(cfg, a.fmu, a.out, max(1, a.jobs))
     import figures
     import report
     t0 = time.perf_counter()

@@ -60,10 +60,12 @@ ROWS += [("body_a_pk", "body acceleration veh. 1, peak", "m/s2"),
          ("P1_min", "contact force P, veh. 1 axles, min", "kN"),
          ("P1_max", "contact force P, veh. 1 axles, max", "kN"),
          ("Pt_min", "contact force P, all axles, min", "kN"),
-         ("Pt_max", "contact force P, all axles, max", "kN")]
+         ("Pt_max", "contact force P, all axles, max", "kN"),
+         ("P1_mid", "contact force P, veh. 1, range while mid-section", "kN"),
+         ("V1_pk", "front wheelset displacement veh. 1, peak", "mm")]
 
 
-def metrics(r):
+def metrics(r, cfg=None):
     m = {}
     for i in (1, 2, 3):
         w, v, a = r[f"probe[{i}].w"] * 1e3, r[f"probe[{i}].v"] * 1e3, r[f"probe[{i}].a"]
@@ -76,6 +78,12 @@ def metrics(r):
     P1, Pt = veh1_P(r) / 1e3, train_P(r) / 1e3
     m["P1_min"], m["P1_max"] = float(P1.min()), float(P1.max())
     m["Pt_min"], m["Pt_max"] = float(Pt.min()), float(Pt.max())
+    m["P1_mid"] = float("nan")
+    if cfg is not None:
+        mid = tw(r, AXLES[-1] + 10.0, cfg.length - 10.0 + AXLES[0])
+        if mid.sum() > 10:
+            m["P1_mid"] = float(P1[mid].max() - P1[mid].min())
+    m["V1_pk"] = an.peak(r["vehicle[1].wheelset[1].z"] * 1e3)
     return m
 
 
@@ -125,7 +133,7 @@ def wheelset_local(cfg, r):
     m = an.window(t, t_in, t_in + Tin)
     res["entry"] = an.local_vibration(t[m], y[m]) if m.sum() > 16 else an.local_vibration([], [])
     t_out = (L + AXLES[0]) / v
-    m = an.window(t, t_out, t_out + 0.4)
+    m = an.window(t, t_out, t_out + 0.6)
     res["exit"] = an.local_vibration(t[m], y[m]) if m.sum() > 16 else an.local_vibration([], [])
     return res
 
@@ -150,7 +158,7 @@ def write(cfg, results, out, figs, wall):
     ne = cfg.elements
     kb = cfg.base_kH
     L = cfg.length
-    M = {name: metrics(r) for name, r in results.items()}
+    M = {name: metrics(r, cfg) for name, r in results.items()}
     lines = []
     P = lines.append
     P(f"# TrainTrack: the paper's study reproduced through the FMU ({cfg.name} set)\n")
@@ -174,6 +182,18 @@ def write(cfg, results, out, figs, wall):
       f"(all axles superposed, worst point) {fmt(wtrain)} mm. FMU, rigid contact, v = {cfg.fig_speed:g} m/s "
       f"(v/v_cr = {cfg.fig_speed / 788:.3f}), peak w at L/2 = {fmt(M[Rf.run.name]['w2_pk'])} mm "
       f"(ratio {fmt(M[Rf.run.name]['w2_pk'] / wtrain)}).")
+    worst = max(((an.peak(veh1_P(r)), r) for r in results.values() if r.run.contact == 2),
+                key=lambda x: x[0])
+    pk, rr = worst
+    Pm = veh1_P(rr)
+    i = int(np.argmax(np.abs(Pm).max(axis=1)))
+    xf = rr.run.speed * rr.t[i]
+    axle = int(np.argmax(np.abs(Pm[i]))) + 1
+    P(f"- Largest |P| of vehicle 1 with rigid contact: {pk / 1e3:.1f} kN in run {rr.run.name}, axle {axle} at "
+      f"s = {xf - AXLES[axle - 1]:.2f} m (section ends at 0 and {L:g} m). With the rigid constraint the "
+      "wheel is forced to follow the kink between the compliant and the rigid track, so P at the section "
+      "ends is an impulse over about one internal step (its peak scales with 1/dt and with the sampling); "
+      "the contact-force extremes of the rigid model in the tables are dominated by it.")
     P(f"- Crossing time of the section at {cfg.fig_speed:g} m/s: L/v = {L / cfg.fig_speed:.2f} s "
       f"(paper: 3.33 s at 30 m/s, L = 100 m).\n")
 
@@ -257,34 +277,41 @@ def write(cfg, results, out, figs, wall):
                      "; ".join(nums),
                      verdict(all(oks_all) and all(entry_smaller), any(oks_all))))
 
-    # C5 reduced amplitude + phase shift after leaving
+    # C5 reduced amplitude + phase shift after leaving (raw and low-passed below the wheelset modes)
+    FC = 10.0
     nums, oks_amp, oks_ph = [], [], []
     for v in cfg.speeds:
         H, R = find(results, v, 1, kb, ne), find(results, v, 2, None, ne)
-        TH, TRr = TR[H.run.name], TR[R.run.name]
-        m = TRr["free_mask"]
+        m = TR[R.run.name]["free_mask"]
         if m.sum() < 50:
             nums.append(f"{v:g} m/s: n/a (vehicle 1 does not leave)")
+            oks_amp.append(False)
+            oks_ph.append(False)
             continue
-        dz = an.pct(TH["z_free_amp"], TRr["z_free_amp"])
-        da = an.pct(TH["a_free_amp"], TRr["a_free_amp"])
-        zH, zR = H["vehicle[1].bogie[1].z"][m], R["vehicle[1].bogie[1].z"][m]
-        aH, aR = H["vehicle[1].body.a"][m], R["vehicle[1].body.a"][m]
-        fz = an.dominant_frequency(H.t[m], zR, fmin=0.3)
-        fa = an.dominant_frequency(H.t[m], aR, fmin=0.3)
-        lz, _ = an.xcorr_lag(H.t[m], zH, zR, min(0.5 / fz, 0.5) if math.isfinite(fz) else 0.1)
-        la, _ = an.xcorr_lag(H.t[m], aH, aR, min(0.5 / fa, 0.5) if math.isfinite(fa) else 0.1)
-        phz, pha = 360 * lz * fz, 360 * la * fa
-        nums.append(f"{v:g} m/s: bogie amplitude {dz:+.1f} %, lag {lz * 1e3:+.1f} ms ({phz:+.0f} deg at "
-                    f"{fz:.2f} Hz); body a amplitude {da:+.1f} %, lag {la * 1e3:+.1f} ms ({pha:+.0f} deg at {fa:.2f} Hz)")
-        oks_amp.append(dz < 0 and da < 0)
-        oks_ph.append(abs(phz) >= 5 or abs(pha) >= 5)
-    ok_f = bool(oks_amp) and oks_amp[0] and oks_ph[0]
+        t = H.t[m]
+        parts, amp_ok, ph_ok = [], [], []
+        for var, lab in (("vehicle[1].bogie[1].z", "bogie z"), ("vehicle[1].body.a", "body a")):
+            xH, xR = H[var][m], R[var][m]
+            d_raw = an.pct(an.peak(xH), an.peak(xR))
+            lH, lR = an.lowpass(t, xH, FC), an.lowpass(t, xR, FC)
+            d_lp = an.pct(an.peak(lH), an.peak(lR))
+            f0 = an.dominant_frequency(t, lR, fmin=0.3, fmax=FC)
+            lag, _ = an.xcorr_lag(t, lH, lR, min(0.5 / f0, 0.5) if math.isfinite(f0) else 0.1)
+            ph = 360 * lag * f0
+            parts.append(f"{lab}: amplitude {d_lp:+.1f} % (< {FC:g} Hz; raw {d_raw:+.1f} %), lag {lag * 1e3:+.1f} ms "
+                         f"= {ph:+.1f} deg at {f0:.2f} Hz")
+            amp_ok.append(d_lp < 0)
+            ph_ok.append(abs(ph) >= 5)
+        nums.append(f"{v:g} m/s: " + "; ".join(parts))
+        oks_amp.append(all(amp_ok))
+        oks_ph.append(any(ph_ok))
     findings.append(("After leaving: reduced amplitude and phase shift with Hertz (bogie z, body a)",
-                     "free vibration after the last axle of vehicle 1 leaves: peak |z_bogie| and peak |a_body| "
-                     "lower with Hertz, and a cross-correlation lag of at least 5 deg of the dominant "
-                     f"frequency (verdict at {vf:g} m/s; PARTLY if only amplitude or only phase)",
-                     "; ".join(nums), verdict(ok_f, any(oks_amp) or any(oks_ph))))
+                     "free vibration after the last axle of vehicle 1 leaves, low-passed below "
+                     f"{FC:g} Hz (the wheelset modes are claim 6): peak |z_bogie| and |a_body| lower with Hertz, "
+                     "and a cross-correlation lag of at least 5 deg of the dominant frequency; verdict at "
+                     f"{vf:g} m/s (PARTLY if only one of amplitude/phase, or only at other speeds)",
+                     " | ".join(nums),
+                     verdict(oks_amp[0] and oks_ph[0], any(oks_amp) or any(oks_ph))))
 
     # C6 wheelset local vibration
     WL = {}
@@ -298,54 +325,87 @@ def write(cfg, results, out, figs, wall):
         vals = [x for x in vals]
         return all(math.isfinite(x) for x in vals) and all(b > a for a, b in zip(vals, vals[1:]))
 
+    def mono_down(vals):
+        return all(not math.isnan(x) for x in vals) and all(b < a for a, b in zip(vals, vals[1:]))
+
     for phase, where in (("entry", "after entering (on the compliant track, as in the paper's Fig. 8)"),
                          ("exit", "after leaving (on rigid ground)")):
-        fs = [WL[(v2, kH)][phase]["f_zc"] for kH in cfg.kHs]
-        ss = [WL[(v2, kH)][phase]["sigma"] for kH in cfg.kHs]
-        ds = [WL[(v2, kH)][phase]["delta"] for kH in cfg.kHs]
-        nums = "; ".join(f"kH {kH:.1e}: f = {fmt(f, 3)} Hz, sigma = {fmt(s, 3)} 1/s, delta = {fmt(d, 3)}"
-                         for kH, f, s, d in zip(cfg.kHs, fs, ss, ds))
-        other = []
+        per_speed, f_ok, s_ok, ts_ok = [], [], [], []
         for v in cfg.speeds:
-            if v == v2:
-                continue
-            fo = [WL[(v, kH)][phase]["f_zc"] for kH in cfg.kHs]
-            so = [WL[(v, kH)][phase]["sigma"] for kH in cfg.kHs]
-            other.append(f"{v:g} m/s: f {'rises' if mono(fo) else 'does not rise'}, sigma "
-                         f"{'rises' if mono(so) else 'does not rise'} with kH")
-        if other:
-            nums += " (" + "; ".join(other) + ")"
-        findings.append((f"Wheelset local vibration {where}: shorter period for stiffer kH ({v2:g} m/s)",
-                         "frequency f (zero crossings of the high-passed contact compression P/kH = V - W of "
-                         "the front wheelset) rises monotonically with kH", nums, verdict(mono(fs), False)))
-        findings.append((f"Wheelset local vibration {where}: dies faster for stiffer kH ({v2:g} m/s)",
-                         "decay rate sigma of the envelope (fit of ln|extrema|) rises monotonically with kH "
-                         "(PARTLY if only the per-cycle log decrement delta = sigma/f or only in part)",
-                         nums, verdict(mono(ss), mono(ds) or (math.isfinite(ss[0]) and ss[-1] > ss[0]))))
+            fs = [WL[(v, kH)][phase]["f"] for kH in cfg.kHs]
+            ss = [WL[(v, kH)][phase]["sigma"] for kH in cfg.kHs]
+            ts = [WL[(v, kH)][phase]["t_settle"] for kH in cfg.kHs]
+            f_ok.append(mono(fs))
+            s_ok.append(mono(ss))
+            ts_ok.append(mono_down(ts))
+            per_speed.append(f"{v:g} m/s: f = " + "/".join(fmt(x, 3) for x in fs) + " Hz, sigma = " +
+                             "/".join(fmt(x, 3) for x in ss) + " 1/s, t_settle = " +
+                             "/".join(fmt(x, 2) for x in ts) + " s")
+        head = f"kH = {'/'.join(f'{k:.1e}' for k in cfg.kHs)} N/m. "
+        i2 = cfg.speeds.index(v2)
+        findings.append((f"Wheelset local vibration {where}: shorter period for stiffer kH",
+                         "fitted frequency f of the damped oscillation of the front wheelset's contact compression "
+                         f"P/kH = V - W rises monotonically with kH (verdict at {v2:g} m/s as in the paper; "
+                         "PARTLY if only at other speeds)",
+                         head + "; ".join(per_speed), verdict(f_ok[i2], any(f_ok))))
+        findings.append((f"Wheelset local vibration {where}: dies faster for stiffer kH",
+                         "fitted envelope decay rate sigma rises monotonically with kH (verdict at "
+                         f"{v2:g} m/s); PARTLY if instead only the settling time (envelope below 0.01 mm) "
+                         "falls monotonically, i.e. a smaller amplitude rather than a faster decay",
+                         head + "; ".join(per_speed), verdict(s_ok[i2], ts_ok[i2] or any(s_ok))))
 
     # C7 soft kH overestimates
     soft = min(cfg.kHs)
     nums, veh_ok, trk_ok = [], [], []
     for v in cfg.speeds:
         S, R = find(results, v, 1, soft, ne), find(results, v, 2, None, ne)
-        Bm = find(results, v, 1, kb, ne)
-        ms, mr, mb = M[S.run.name], M[R.run.name], M[Bm.run.name]
+        ms, mr = M[S.run.name], M[R.run.name]
         ts, trr = TR[S.run.name], TR[R.run.name]
-        d_body = an.pct(ms["body_a_pk"], mr["body_a_pk"])
-        d_bog = an.pct(ms["bogie_z_pk"], mr["bogie_z_pk"])
+        d_body = an.pct(ms["body_a_rms"], mr["body_a_rms"])
+        d_bodyp = an.pct(ms["body_a_pk"], mr["body_a_pk"])
         d_free = an.pct(ts["z_free_amp"], trr["z_free_amp"])
+        d_bog = an.pct(ms["bogie_z_pk"], mr["bogie_z_pk"])
+        d_V = an.pct(ms["V1_pk"], mr["V1_pk"])
         d_ta = an.pct(ms["a1_pk"], mr["a1_pk"])
         d_tv = an.pct(ms["v1_pk"], mr["v1_pk"])
         d_tw = an.pct(ms["w1_pk"], mr["w1_pk"])
-        nums.append(f"{v:g} m/s: body a {d_body:+.1f} %, bogie z {d_bog:+.1f} %, bogie free amplitude "
-                    f"{fpct(d_free)}, track a(L/4) {d_ta:+.1f} %, v(L/4) {d_tv:+.1f} %, w(L/4) {d_tw:+.1f} %")
-        veh_ok.append(d_body > 5 and d_bog > 5)
+        nums.append(f"{v:g} m/s: body a RMS {fpct(d_body)} (peak {fpct(d_bodyp)}), bogie free-vibration amplitude "
+                    f"{fpct(d_free)} (peak z {fpct(d_bog)}), wheelset peak {fpct(d_V)}; track a(L/4) {fpct(d_ta)}, "
+                    f"v(L/4) {fpct(d_tv)}, w(L/4) {fpct(d_tw)}")
+        veh_ok.append(d_body > 5 and (d_free > 5 or not math.isfinite(d_free)))
         trk_ok.append(d_ta > 5 or d_tv > 5)
     findings.append((f"Too soft kH = {soft:.1e} overestimates vehicle and track vibration",
-                     f"peaks with kH = {soft:.1e} exceed rigid by more than 5 %: vehicle (body a and bogie z) and "
-                     "track (a or v at L/4), every speed (PARTLY if only vehicle or only track, or not every speed)",
+                     f"with kH = {soft:.1e} vs rigid, every speed: vehicle = body-acceleration RMS and bogie "
+                     "free-vibration amplitude both > +5 %; track = peak a or v at L/4 > +5 % "
+                     "(PARTLY if only the vehicle or only the track part holds)",
                      "; ".join(nums),
-                     verdict(all(veh_ok) and all(trk_ok), any(veh_ok) or any(trk_ok))))
+                     verdict(all(veh_ok) and all(trk_ok), all(veh_ok) or all(trk_ok))))
+
+    # C2'/C3' the same at the finer mesh
+    vm, nes = cfg.mesh_speed, cfg.mesh_elements
+    if len(nes) >= 2:
+        parts2, parts3, ok2, ok3 = [], [], [], []
+        for ne_ in nes:
+            H, R = find(results, vm, 1, kb, ne_), find(results, vm, 2, None, ne_)
+            mH, mR = metrics(H, cfg), metrics(R, cfg)
+            dv, da = an.pct(mH["v1_pk"], mR["v1_pk"]), an.pct(mH["a1_pk"], mR["a1_pk"])
+            parts2.append(f"{ne_} el.: peak v {dv:+.1f} %, peak a {da:+.1f} %")
+            ok2.append(dv < -1 and da < -1)
+            fc = 0.8 * vm * nes[0] / L
+            jH = an.jerk_rms(H.t, an.lowpass(H.t, H["probe[1].a"], fc))
+            jR = an.jerk_rms(R.t, an.lowpass(R.t, R["probe[1].a"], fc))
+            jHr, jRr = an.jerk_rms(H.t, H["probe[1].a"]), an.jerk_rms(R.t, R["probe[1].a"])
+            parts3.append(f"{ne_} el.: jerk RMS {an.pct(jHr, jRr):+.1f} % raw, {an.pct(jH, jR):+.1f} % below {fc:.0f} Hz")
+            ok3.append(an.pct(jH, jR) < -2)
+        findings.append((f"Claim 2 under mesh refinement ({vm:g} m/s)",
+                         "the lower peaks with Hertz (both v and a at L/4 lower by more than 1 %) persist at "
+                         f"{nes[-1]} elements (PARTLY if only at {nes[0]})", "; ".join(parts2),
+                         verdict(all(ok2), any(ok2))))
+        findings.append((f"Claim 3 under mesh refinement ({vm:g} m/s)",
+                         "the smoother Hertz acceleration persists in the band below the coarse mesh's "
+                         f"element-passing frequency (jerk RMS of a(L/4) low-passed at 0.8 v/h = "
+                         f"{0.8 * vm * nes[0] / L:.0f} Hz lower by more than 2 %) at both meshes",
+                         "; ".join(parts3), verdict(all(ok3), any(ok3))))
 
     # C8 speed independence
     keys = [("w1_pk", "track w(L/4)"), ("v1_pk", "track v(L/4)"), ("a1_pk", "track a(L/4)"),
@@ -379,10 +439,13 @@ def write(cfg, results, out, figs, wall):
       "left (upward rebound beyond the static level); *mid-section fluctuation* = max |z_t1 - mean| in the "
       "mid window. For the body the same windows with max |a|. *Free vibration* = from 0.05 s after the "
       "last axle of vehicle 1 leaves the section to the end of the run. Wheelset local vibration: "
-      "windows of min(0.3 s, 17.5 m / v) after the front axle enters and 0.4 s after it leaves; the signal "
-      "P/kH = V - W is detrended, high-passed by subtracting its moving average over one period of the "
-      "dominant spectral peak (> 6 Hz), f from the zero crossings, sigma from the decay of the extrema "
-      "from the largest one on (while above 2 % of it), delta = sigma/f.\n")
+      "windows of min(0.3 s, 17.5 m / v) after the front axle enters (before the rear bogie enters) and "
+      "0.6 s after it leaves; the signal is the contact compression P/kH = V - W of the front wheelset "
+      "(equal to V off the section), detrended; from its largest extremum on, a damped sinusoid plus a "
+      "linear trend is fitted by least squares (f, sigma, amplitude a0); delta = sigma/f; t_settle = time "
+      "from the event until the fitted envelope drops below 0.01 mm. Body-acceleration and P peaks are "
+      "dominated by short spikes when axles cross the section ends (see section 0), which is why claim 10 "
+      "uses RMS and free-vibration amplitudes.\n")
 
     P("### Wheelset local vibration: all speeds\n")
     Mw = MW
@@ -391,16 +454,18 @@ def write(cfg, results, out, figs, wall):
       ", ".join(f"{math.sqrt((kH + K1) / Mw) / (2 * math.pi):.1f} Hz" for kH in cfg.kHs) +
       f" and sigma = c1/(2 Mw) = {3.92e4 / (2 * Mw):.1f} 1/s for any kH (model.md quotes about 14 / 34 / 45 Hz "
       "on the compliant track).\n")
-    P("| v [m/s] | kH [N/m] | entry f_fft [Hz] | entry f_zc [Hz] | entry sigma [1/s] | entry delta | "
-      "exit f_fft [Hz] | exit f_zc [Hz] | exit sigma [1/s] | exit delta |")
-    P("|---|---|---|---|---|---|---|---|---|---|")
+    P("| v [m/s] | kH [N/m] | where | f_fft [Hz] | f fit [Hz] | sigma [1/s] | delta | a0 [mm] | t_settle [s] |")
+    P("|---|---|---|---|---|---|---|---|---|")
     for v in cfg.speeds:
         for kH in cfg.kHs:
-            e, x = WL[(v, kH)]["entry"], WL[(v, kH)]["exit"]
-            P(f"| {v:g} | {kH:.1e} | {fmt(e['f_fft'], 3)} | {fmt(e['f_zc'], 3)} | {fmt(e['sigma'], 3)} | "
-              f"{fmt(e['delta'], 3)} | {fmt(x['f_fft'], 3)} | {fmt(x['f_zc'], 3)} | {fmt(x['sigma'], 3)} | "
-              f"{fmt(x['delta'], 3)} |")
+            for ph in ("entry", "exit"):
+                e = WL[(v, kH)][ph]
+                P(f"| {v:g} | {kH:.1e} | {ph} | {fmt(e['f_fft'], 3)} | {fmt(e['f'], 3)} | {fmt(e['sigma'], 3)} | "
+                  f"{fmt(e['delta'], 3)} | {fmt(e['amp0'], 3)} | {fmt(e['t_settle'], 3)} |")
     P("")
+    P("Note: at the entry with the stiffest spring the local oscillation is tiny (a0 of a few hundredths of "
+      "a mm) and strongly damped by the track, so its fit is poorly conditioned; its spectrum can be "
+      "dominated by the element-passing line v/h.\n")
 
     # (c) mesh check
     P("## 3. Mesh check: is the Hertz-vs-rigid difference physical?\n")
@@ -416,7 +481,7 @@ def write(cfg, results, out, figs, wall):
         H, R = find(results, vm, 1, kb, ne_), find(results, vm, 2, None, ne_)
         if H is None or R is None:
             continue
-        mH, mR = metrics(H), metrics(R)
+        mH, mR = metrics(H, cfg), metrics(R, cfg)
         d = {}
         d["peak a(L/4) H"], d["peak a(L/4) R"] = mH["a1_pk"], mR["a1_pk"]
         d["peak a(L/4) diff %"] = an.pct(mH["a1_pk"], mR["a1_pk"])
