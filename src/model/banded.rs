@@ -69,32 +69,50 @@ impl SymBand {
     fn mul_add_with(&self, alpha: f64, x: &[f64], second: Option<(&SymBand, &[f64])>, y: &mut [f64]) {
         let n = self.dim();
         assert!(x.len() == n && y.len() == n, "banded product: {n} x {n} matrix, vectors of {} and {}", x.len(), y.len());
-        let row_product = |m: &SymBand, x: &[f64], i: usize| {
-            let u = &m.upper;
-            if i < HALF_BAND || i + HALF_BAND >= n {
-                let mut acc = 0.0;
-                for j in i.saturating_sub(HALF_BAND)..(i + HALF_BAND + 1).min(n) {
-                    acc += m.get(i, j) * x[j];
-                }
-                return acc;
-            }
-            // The lower half of row i is the upper band of rows i-3..i-1.
-            let r = &u[i];
-            r[0] * x[i] + r[1] * x[i + 1] + r[2] * x[i + 2] + r[3] * x[i + 3] + u[i - 1][1] * x[i - 1] + u[i - 2][2] * x[i - 2] + u[i - 3][3] * x[i - 3]
+        if let Some((b, z)) = second {
+            assert!(b.dim() == n && z.len() == n, "banded pair product: sizes differ");
+        }
+        let rows = |i: usize| match second {
+            Some((b, z)) => self.row_product(x, i) + b.row_product(z, i),
+            None => self.row_product(x, i),
         };
+        if n <= 2 * HALF_BAND {
+            for i in 0..n {
+                y[i] += alpha * rows(i);
+            }
+            return;
+        }
+        for i in (0..HALF_BAND).chain(n - HALF_BAND..n) {
+            y[i] += alpha * rows(i);
+        }
         match second {
-            None => {
-                for i in 0..n {
-                    y[i] += alpha * row_product(self, x, i);
+            Some((b, z)) => {
+                for i in HALF_BAND..n - HALF_BAND {
+                    y[i] += alpha * (self.interior_row_product(x, i) + b.interior_row_product(z, i));
                 }
             }
-            Some((b, z)) => {
-                assert!(b.dim() == n && z.len() == n, "banded pair product: sizes differ");
-                for i in 0..n {
-                    y[i] += alpha * (row_product(self, x, i) + row_product(b, z, i));
+            None => {
+                for i in HALF_BAND..n - HALF_BAND {
+                    y[i] += alpha * self.interior_row_product(x, i);
                 }
             }
         }
+    }
+
+    /// Row i of A x near the ends, where the band is cut.
+    fn row_product(&self, x: &[f64], i: usize) -> f64 {
+        let n = self.dim();
+        (i.saturating_sub(HALF_BAND)..(i + HALF_BAND + 1).min(n)).map(|j| self.get(i, j) * x[j]).sum()
+    }
+
+    /// Row i of A x for HALF_BAND <= i < n - HALF_BAND: the lower half of row i is the upper
+    /// band of rows i-3..i-1.
+    #[inline(always)]
+    fn interior_row_product(&self, x: &[f64], i: usize) -> f64 {
+        let u = &self.upper;
+        let r = &u[i];
+        let x = &x[i - HALF_BAND..=i + HALF_BAND];
+        (r[0] * x[3] + r[1] * x[4] + r[2] * x[5] + r[3] * x[6]) + (u[i - 1][1] * x[2] + u[i - 2][2] * x[1] + u[i - 3][3] * x[0])
     }
 
     /// xᵀ A x.

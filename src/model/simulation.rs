@@ -398,5 +398,18 @@ fn initial_state(sys: &System) -> State {
 /// A NaN or an infinity anywhere makes the sum non-finite (finite values that overflow the
 /// sum are far outside any physical state, and are refused too).
 fn state_is_finite(s: &State) -> bool {
-    [&s.q, &s.qd, &s.qdd, &s.x, &s.xd, &s.xdd, &s.p].iter().all(|v| v.iter().sum::<f64>().is_finite())
+    [&s.q, &s.qd, &s.qdd, &s.x, &s.xd, &s.xdd, &s.p].iter().all(|v| sum_is_finite(v))
+}
+
+/// Four running sums, so that the additions do not wait on each other.
+fn sum_is_finite(v: &[f64]) -> bool {
+    let mut acc = [0.0; 4];
+    let chunks = v.chunks_exact(4);
+    let tail: f64 = chunks.remainder().iter().sum();
+    for c in chunks {
+        for k in 0..4 {
+            acc[k] += c[k];
+        }
+    }
+    (acc[0] + acc[1] + acc[2] + acc[3] + tail).is_finite()
 }

@@ -11,10 +11,11 @@
 //!
 //!   z = A⁻¹ b,  (I + Z A⁻¹ Φᵀ) y = Z z,  q = A⁻¹ (b - Φᵀ y),
 //!
-//! so a step costs two banded solves and one dense solve of the size of the axles on the
-//! track. The entries of A⁻¹ needed in Z A⁻¹ Φᵀ are read from a band of the inverse computed
-//! once; beyond that band A⁻¹ has decayed below 1e-17 of its diagonal (the Newmark matrix is
-//! dominated by a0 m M, so the beam's dynamic influence length is a few metres).
+//! so a step costs one banded solve and one dense solve of the size of the axles on the
+//! track. The entries of A⁻¹ needed in Z A⁻¹ Φᵀ, and the columns of A⁻¹ Φᵀ y, are read from a
+//! band of the inverse computed once; beyond that band A⁻¹ has decayed below 1e-17 of its
+//! diagonal (the Newmark matrix is dominated by a0 m M, so the beam's dynamic influence length
+//! is a few metres: about 7.5 m at dt = 1e-4 s).
 //! The one-way and nonlinear laws (a contact-state iteration) only change which axles enter
 //! the small system and their blocks: each iteration is a new small solve, not a new
 //! factorization.
@@ -53,8 +54,8 @@ struct Workspace {
     rhs: Vec<f64>,
     z: Vec<f64>,
     shapes: Vec<Option<Shape>>,
-    /// Indices of the axles on the compliant track, ascending.
-    on_track: Vec<usize>,
+    /// The axles on the compliant track (index, shape), ascending index.
+    on_track: Vec<(usize, Shape)>,
     rails: Vec<RailUnderWheels>,
     vehicles: Vec<VehiclePrediction>,
     /// [F0, F1, F2] = [Φ_l, Φ'_l, Φ''_l] A⁻¹ Φ_kᵀ for on-track axles l, k (row-major).
@@ -123,7 +124,7 @@ impl FastStepper {
                 let shape = sys.track.shape_at(sys.train.axle_position(j, t1));
                 ws.shapes[j] = shape;
                 if let Some(s) = shape {
-                    ws.on_track.push(j);
+                    ws.on_track.push((j, s));
                     rail.on_track[w] = true;
                     rail.w[w] = s.interpolate(&ws.q_pred);
                     rail.w_t[w] = s.interpolate(&ws.v_pred) + v * s.slope(&ws.q_pred);
@@ -139,8 +140,7 @@ impl FastStepper {
             ws.vehicles[iv] = self.coupling.predict(xp, vp, rail);
         }
         let q = sys.train.axle_load;
-        for &j in &ws.on_track {
-            let s = ws.shapes[j].expect("on-track axle has a shape");
+        for (j, s) in &ws.on_track {
             s.spread(q + ws.vehicles[j / WHEELSETS].p_known[j % WHEELSETS], &mut ws.rhs);
         }
         for &(d, f) in &sys.config.moving_forces {
@@ -151,48 +151,66 @@ impl FastStepper {
     }
 
     /// Solves (A + Φᵀ Z) dq = b by Woodbury and applies the Newmark corrector to the track.
+    /// dq ends up in `ws.z`.
     fn solve_track(&mut self, state: &mut State) -> Result<(), String> {
         let ws = &mut self.ws;
         ws.z.copy_from_slice(&ws.rhs);
         self.factor.solve_in_place(&mut ws.z);
-        let m = ws.on_track.len();
-        if m > 0 {
-            for (a, &l) in ws.on_track.iter().enumerate() {
-                let sl = ws.shapes[l].expect("on-track");
-                for (b, &k) in ws.on_track.iter().enumerate() {
-                    ws.flexibility[a * m + b] = flexibility(&self.inverse, &sl, &ws.shapes[k].expect("on-track"));
-                }
-            }
-            self.lu.reset(m);
-            for (a, &j) in ws.on_track.iter().enumerate() {
-                self.lu.add(a, a, 1.0);
-                let mut zz = 0.0;
-                for (c, &l) in ws.on_track.iter().enumerate() {
-                    if l / WHEELSETS != j / WHEELSETS {
-                        continue;
-                    }
-                    let t = self.blocks.map(|b| b[(j % WHEELSETS, l % WHEELSETS)]);
-                    let sl = ws.shapes[l].expect("on-track");
-                    zz += t[0] * sl.interpolate(&ws.z) + t[1] * sl.slope(&ws.z) + t[2] * sl.curvature(&ws.z);
-                    for b in 0..m {
-                        let f = ws.flexibility[c * m + b];
-                        self.lu.add(a, b, t[0] * f[0] + t[1] * f[1] + t[2] * f[2]);
-                    }
-                }
-                ws.small_rhs[a] = zz;
-            }
-            self.lu.factor().map_err(|e| format!("axle system singular at axle {}", ws.on_track[e.column]))?;
+        if !ws.on_track.is_empty() {
+            self.assemble_axle_system();
+            let ws = &mut self.ws;
+            let m = ws.on_track.len();
+            self.lu.factor().map_err(|e| format!("axle system singular at axle {}", ws.on_track[e.column].0))?;
             self.lu.solve_in_place(&mut ws.small_rhs[..m]);
-            for (a, &k) in ws.on_track.iter().enumerate() {
-                ws.shapes[k].expect("on-track").spread(-ws.small_rhs[a], &mut ws.rhs);
-            }
-            self.factor.solve_in_place(&mut ws.rhs);
-        } else {
-            ws.rhs.copy_from_slice(&ws.z);
+            self.subtract_axle_responses();
         }
-        // ws.rhs now holds the increment dq.
-        self.nm.correct_all(&ws.q_pred, &ws.v_pred, &ws.rhs, &mut state.q, &mut state.qd, &mut state.qdd);
+        let ws = &mut self.ws;
+        self.nm.correct_all(&ws.q_pred, &ws.v_pred, &ws.z, &mut state.q, &mut state.qd, &mut state.qdd);
         Ok(())
+    }
+
+    /// (I + Z A⁻¹ Φᵀ) y = Z z on the axles on the track: row j couples through the blocks
+    /// T_jl to the axles l of the same vehicle, and through A⁻¹ to every axle k.
+    fn assemble_axle_system(&mut self) {
+        let ws = &mut self.ws;
+        let m = ws.on_track.len();
+        for (a, (_, sl)) in ws.on_track.iter().enumerate() {
+            for (b, (_, sk)) in ws.on_track.iter().enumerate() {
+                ws.flexibility[a * m + b] = flexibility(&self.inverse, sl, sk);
+            }
+        }
+        self.lu.reset(m);
+        for (a, &(j, _)) in ws.on_track.iter().enumerate() {
+            self.lu.add(a, a, 1.0);
+            let mut zz = 0.0;
+            for (c, (l, sl)) in ws.on_track.iter().enumerate().filter(|(_, (l, _))| l / WHEELSETS == j / WHEELSETS) {
+                let t = self.blocks.map(|b| b[(j % WHEELSETS, l % WHEELSETS)]);
+                zz += t[0] * sl.interpolate(&ws.z) + t[1] * sl.slope(&ws.z) + t[2] * sl.curvature(&ws.z);
+                for b in 0..m {
+                    let f = ws.flexibility[c * m + b];
+                    self.lu.add(a, b, t[0] * f[0] + t[1] * f[1] + t[2] * f[2]);
+                }
+            }
+            ws.small_rhs[a] = zz;
+        }
+    }
+
+    /// z -= A⁻¹ Φᵀ y, one column of the band of A⁻¹ per shape-function entry: the response
+    /// of the track to the axle forces y is local, so no second banded solve is needed.
+    fn subtract_axle_responses(&mut self) {
+        let ws = &mut self.ws;
+        for (a, (_, s)) in ws.on_track.iter().enumerate() {
+            for (b, &nb) in s.n.iter().enumerate() {
+                let coefficient = nb * ws.small_rhs[a];
+                if coefficient == 0.0 {
+                    continue;
+                }
+                let (first, column) = self.inverse.column(s.first_dof + b);
+                for (zi, ci) in ws.z[first..first + column.len()].iter_mut().zip(column) {
+                    *zi -= coefficient * ci;
+                }
+            }
+        }
     }
 
     /// The vehicles at the end of the step, from the rail under their wheels.
@@ -202,9 +220,9 @@ impl FastStepper {
             let rail = &mut ws.rails[iv];
             for w in 0..WHEELSETS {
                 if let Some(s) = ws.shapes[WHEELSETS * iv + w] {
-                    rail.d[w] = s.interpolate(&ws.rhs);
-                    rail.d_slope[w] = s.slope(&ws.rhs);
-                    rail.d_curvature[w] = s.curvature(&ws.rhs);
+                    rail.d[w] = s.interpolate(&ws.z);
+                    rail.d_slope[w] = s.slope(&ws.z);
+                    rail.d_curvature[w] = s.curvature(&ws.z);
                 }
             }
             let step = self.coupling.recover(&self.nm, &ws.vehicles[iv], rail);
