@@ -3,7 +3,7 @@ VENV := .venv
 PYTHON := $(VENV)/bin/python
 FMU := target/fmu/TrainTrack.fmu
 
-.PHONY: fmu test rust-test fmu-test run bench clean-venv
+.PHONY: fmu test rust-test fmu-test run bench readme clean-venv
 
 fmu:
 	cargo build --release --lib --bins
@@ -26,10 +26,15 @@ fmu-test: fmu $(VENV)/.installed
 
 run: fmu $(VENV)/.installed
 	$(PYTHON) study/paper_study.py --fmu $(FMU) --out out
+	$(PYTHON) study/publish.py --out out --readme README.md --figures docs/figures
 
 bench: fmu $(VENV)/.installed
 	cargo bench --bench performance
 	$(PYTHON) benches/fmu_throughput.py --fmu $(FMU)
+
+# README.md's variable table (between its markers) from modelDescription/variables.json.
+readme:
+	cargo run --release --quiet --bin variables_table -- --readme README.md
 
 clean-venv:
 	rm -rf $(VENV)

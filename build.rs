@@ -1,7 +1,8 @@
 //! Expands modelDescription/variables.json (the one source of truth for the FMU's variables) into
 //! - `variables.rs`: the value-reference table `include!`-ed by src/traintrack.rs,
 //! - `modelDescription.xml`, with a guid derived from its own content (stable across builds),
-//! - `documentation.html`: the variable table shipped in the FMU.
+//! - `documentation.html`: the variable table shipped in the FMU,
+//! - `variables.md`: the compact table in README.md (repeated groups written once, `make readme`).
 //!
 //! Value references are 1-based positions in the expanded list, unique across all types.
 
@@ -76,13 +77,17 @@ struct Variable {
     start: Option<String>,
     min: Option<String>,
     max: Option<String>,
+    /// The index ranges a pattern stands for, outermost first (`i = 1..16`); empty when expanded.
+    #[serde(skip)]
+    indices: Vec<String>,
 }
 
 impl Variable {
-    fn substitute(&self, index: &str, value: u32) -> Variable {
+    /// Replaces `{index}` by `one` and `{index0}` by `zero`.
+    fn substitute(&self, index: &str, one: &str, zero: &str) -> Variable {
         let one_based = format!("{{{index}}}");
         let zero_based = format!("{{{index}0}}");
-        let sub = |s: &str| s.replace(&zero_based, &(value - 1).to_string()).replace(&one_based, &value.to_string());
+        let sub = |s: &str| s.replace(&zero_based, zero).replace(&one_based, one);
         Variable { name: sub(&self.name), binding: sub(&self.binding), description: sub(&self.description), ..self.clone() }
     }
 
@@ -105,15 +110,33 @@ impl Variable {
     }
 }
 
-fn expand(entries: &[Entry], out: &mut Vec<Variable>) {
+/// How groups are expanded: `Each` repeats them for every index value (the FMU's variables),
+/// `Pattern` writes them once with the index letter (`vehicle[i].body.z`, for the README).
+#[derive(Clone, Copy)]
+enum Expansion {
+    Each,
+    Pattern,
+}
+
+fn expand(entries: &[Entry], how: Expansion, out: &mut Vec<Variable>) {
     for entry in entries {
         match entry {
             Entry::Variable(v) => out.push(v.as_ref().clone()),
             Entry::Group { r#for, range, variables } => {
-                for value in range[0]..=range[1] {
-                    let mut inner = Vec::new();
-                    expand(variables, &mut inner);
-                    out.extend(inner.iter().map(|v| v.substitute(r#for, value)));
+                let mut inner = Vec::new();
+                expand(variables, how, &mut inner);
+                match how {
+                    Expansion::Each => {
+                        for value in range[0]..=range[1] {
+                            let (one, zero) = (value.to_string(), (value - 1).to_string());
+                            out.extend(inner.iter().map(|v| v.substitute(r#for, &one, &zero)));
+                        }
+                    }
+                    Expansion::Pattern => out.extend(inner.iter().map(|v| {
+                        let mut pattern = v.substitute(r#for, r#for, &format!("{}-1", r#for));
+                        pattern.indices.insert(0, format!("{} = {}..{}", r#for, range[0], range[1]));
+                        pattern
+                    })),
                 }
             }
         }
@@ -296,13 +319,45 @@ fn documentation(d: &Description, vars: &[Variable], guid: &str) -> String {
     h
 }
 
+/// A Markdown table cell: inline text, so '|' must not end the cell.
+fn md(s: &str) -> String {
+    s.replace('|', "\\|")
+}
+
+/// Parameters one row each, outputs as patterns (`vars` from `Expansion::Pattern`).
+fn markdown(d: &Description, vars: &[Variable]) -> String {
+    let mut m = String::from("Parameters (settable before `fmi2ExitInitializationMode`):\n\n");
+    m.push_str("| name | type | unit | start | description |\n| --- | --- | --- | --- | --- |\n");
+    for v in vars.iter().filter(|v| v.causality == "parameter") {
+        let r#type = match &v.declared_type {
+            Some(name) => {
+                let e = d.enumerations.iter().find(|e| &e.name == name).unwrap_or_else(|| panic!("{}: no enumeration {name}", v.name));
+                let items: Vec<String> = e.items.iter().enumerate().map(|(i, item)| format!("{} `{}`", i + 1, item.name)).collect();
+                format!("{name}: {}", items.join(", "))
+            }
+            None => v.r#type.clone(),
+        };
+        let (unit, start) = (v.unit.as_deref().unwrap_or(""), v.start.as_deref().unwrap_or(""));
+        writeln!(m, "| `{}` | {} | {} | {} | {} |", v.name, md(&r#type), md(unit), md(start), md(&v.description)).unwrap();
+    }
+    writeln!(m, "\nOutputs (those of vehicles beyond `vehicles` stay 0, contact false):\n").unwrap();
+    m.push_str("| name | for | type | unit | description |\n| --- | --- | --- | --- | --- |\n");
+    for v in vars.iter().filter(|v| v.causality == "output") {
+        let unit = v.unit.as_deref().unwrap_or("");
+        writeln!(m, "| `{}` | {} | {} | {} | {} |", v.name, v.indices.join(", "), v.r#type, md(unit), md(&v.description)).unwrap();
+    }
+    m
+}
+
 fn main() {
     println!("cargo:rerun-if-changed={SOURCE}");
     println!("cargo:rerun-if-changed=build.rs");
     let text = std::fs::read_to_string(SOURCE).unwrap_or_else(|e| panic!("cannot read {SOURCE}: {e}"));
     let d: Description = serde_json::from_str(&text).unwrap_or_else(|e| panic!("{SOURCE}: {e}"));
     let mut vars = Vec::new();
-    expand(&d.variables, &mut vars);
+    expand(&d.variables, Expansion::Each, &mut vars);
+    let mut patterns = Vec::new();
+    expand(&d.variables, Expansion::Pattern, &mut patterns);
     let guid = guid_of(&model_description(&d, &vars, "{}"));
     let out = std::env::var("OUT_DIR").expect("cargo sets OUT_DIR");
     let out = Path::new(&out);
@@ -310,4 +365,5 @@ fn main() {
     write("modelDescription.xml", model_description(&d, &vars, &guid));
     write("variables.rs", rust_table(&d, &vars, &guid));
     write("documentation.html", documentation(&d, &vars, &guid));
+    write("variables.md", markdown(&d, &patterns));
 }
