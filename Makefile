@@ -26,11 +26,12 @@ fmu-test: fmu $(VENV)/.installed
 
 run: fmu $(VENV)/.installed
 	$(PYTHON) study/paper_study.py --fmu $(FMU) --out out
-	$(PYTHON) study/publish.py --out out --readme README.md --figures docs/figures
+	$(PYTHON) tools/publish_readme.py findings --out out
 
 bench: fmu $(VENV)/.installed
-	cargo bench --bench performance
-	$(PYTHON) benches/fmu_throughput.py --fmu $(FMU)
+	cargo bench --bench performance | tee target/bench.md
+	$(PYTHON) benches/fmu_throughput.py --fmu $(FMU) | tee -a target/bench.md
+	$(PYTHON) tools/publish_readme.py bench --table target/bench.md
 
 # README.md's variable table (between its markers) from modelDescription/variables.json.
 readme:

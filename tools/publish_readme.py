@@ -1,0 +1,76 @@
+"""Keeps the README's generated blocks in step with the commands that make them.
+
+  publish_readme.py findings --out DIR   figures of a `make run` to docs/figures/ and DIR/findings.md
+                                         into the block <!-- findings:begin --> ... <!-- findings:end -->
+  publish_readme.py bench --table FILE   the table printed by `make bench` into <!-- bench:begin --> ...
+"""
+import argparse
+import glob
+import os
+import platform
+import re
+import shutil
+import time
+
+README = "README.md"
+FIGURES = "docs/figures"
+
+
+def replace_block(name, content, readme=README):
+    begin, end = f"<!-- {name}:begin -->", f"<!-- {name}:end -->"
+    with open(readme) as f:
+        text = f.read()
+    if begin not in text or end not in text:
+        raise SystemExit(f"publish_readme: {readme} has no {begin} ... {end} block")
+    block = f"{begin}\n{content.strip()}\n{end}"
+    text = re.sub(re.escape(begin) + ".*?" + re.escape(end), lambda _: block, text, flags=re.S)
+    with open(readme, "w") as f:
+        f.write(text)
+
+
+def findings(out):
+    os.makedirs(FIGURES, exist_ok=True)
+    names = sorted(os.path.basename(p) for p in glob.glob(os.path.join(out, "fig*.png")))
+    for name in names:
+        shutil.copyfile(os.path.join(out, name), os.path.join(FIGURES, name))
+    with open(os.path.join(out, "findings.md")) as f:
+        text = f.read()
+    images = "\n".join(f"![{n[:-4]}]({FIGURES}/{n})" for n in names)
+    replace_block("findings", f"{text.strip()}\n\n{images}")
+    print(f"[publish] {len(names)} figures to {FIGURES}, findings into {README}")
+
+
+def cpu_name():
+    try:
+        with open("/proc/cpuinfo") as f:
+            return next(line.split(":", 1)[1].strip() for line in f if line.startswith("model name"))
+    except (OSError, StopIteration):
+        return platform.processor() or "unknown CPU"
+
+
+def bench(table):
+    with open(table) as f:
+        rows = [line.rstrip() for line in f if line.startswith("|")]
+    header = (f"Measured by `make bench` on {time.strftime('%Y-%m-%d')}: {os.cpu_count()} cores, "
+              f"{cpu_name()}. Every figure is a ratio or a rate from the same run.\n")
+    replace_block("bench", header + "\n" + "\n".join(dedupe_separators(rows)))
+    print(f"[publish] {len(rows)} table lines into {README}")
+
+
+def dedupe_separators(rows):
+    """The table's header and separator once, then every measurement row."""
+    head = [r for r in rows if r.startswith("| measurement")][:1] + [r for r in rows if r.startswith("| ---")][:1]
+    return head + [r for r in rows if not r.startswith("| measurement") and not r.startswith("| ---")]
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = p.add_subparsers(dest="what", required=True)
+    sub.add_parser("findings").add_argument("--out", required=True)
+    sub.add_parser("bench").add_argument("--table", required=True)
+    a = p.parse_args()
+    findings(a.out) if a.what == "findings" else bench(a.table)
+
+
+if __name__ == "__main__":
+    main()
