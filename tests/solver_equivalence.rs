@@ -4,7 +4,8 @@
 
 use traintrack::model::{Config, ContactModel, Simulation, SolverKind, TrackConfig};
 
-fn scenario(contact: ContactModel, solver: SolverKind) -> Config {
+/// Two vehicles entering and leaving a short track: every axle couples with every other.
+fn short_track(contact: ContactModel, solver: SolverKind) -> Config {
     Config {
         contact,
         solver,
@@ -17,6 +18,12 @@ fn scenario(contact: ContactModel, solver: SolverKind) -> Config {
     }
 }
 
+/// Four vehicles filling the paper's track: far axles are decoupled (beyond the band of A⁻¹),
+/// so the axle system is solved as a banded matrix.
+fn full_track(contact: ContactModel, solver: SolverKind) -> Config {
+    Config { contact, solver, vehicles: 4, x0: 99.0, ..Default::default() }
+}
+
 fn max_abs(v: &[f64]) -> f64 {
     v.iter().fold(0.0, |m, x| m.max(x.abs()))
 }
@@ -27,7 +34,7 @@ fn max_diff(a: &[f64], b: &[f64]) -> f64 {
 
 /// Largest difference of the displacements and velocities (track and vehicles) over the run,
 /// relative to their largest magnitude, and of the contact forces relative to the axle load.
-fn compare(contact: ContactModel, steps: usize) -> (f64, f64) {
+fn compare(scenario: fn(ContactModel, SolverKind) -> Config, contact: ContactModel, steps: usize) -> (f64, f64) {
     let mut fast = Simulation::new(&scenario(contact, SolverKind::Fast)).unwrap();
     let mut reference = Simulation::new(&scenario(contact, SolverKind::Reference)).unwrap();
     let q_load = fast.config().axle_load();
@@ -53,14 +60,23 @@ fn compare(contact: ContactModel, steps: usize) -> (f64, f64) {
 
 #[test]
 fn fast_equals_reference_two_way_hertz() {
-    let (trajectory, force) = compare(ContactModel::TwoWayHertz, 8000);
+    let (trajectory, force) = compare(short_track, ContactModel::TwoWayHertz, 8000);
     assert!(trajectory < 1e-10, "fast vs reference (two-way Hertz): trajectory differs by {trajectory:.3e}");
     assert!(force < 1e-10, "fast vs reference (two-way Hertz): P differs by {force:.3e} Q");
 }
 
 #[test]
 fn fast_equals_reference_rigid() {
-    let (trajectory, force) = compare(ContactModel::Rigid, 8000);
+    let (trajectory, force) = compare(short_track, ContactModel::Rigid, 8000);
     assert!(trajectory < 1e-10, "fast vs reference (rigid): trajectory differs by {trajectory:.3e}");
     assert!(force < 1e-10, "fast vs reference (rigid): P differs by {force:.3e} Q");
+}
+
+#[test]
+fn fast_equals_reference_with_a_banded_axle_system() {
+    for contact in [ContactModel::TwoWayHertz, ContactModel::Rigid] {
+        let (trajectory, force) = compare(full_track, contact, 1500);
+        assert!(trajectory < 1e-10, "fast vs reference ({contact:?}, 16 axles on 100 m): trajectory differs by {trajectory:.3e}");
+        assert!(force < 1e-10, "fast vs reference ({contact:?}, 16 axles on 100 m): P differs by {force:.3e} Q");
+    }
 }

@@ -60,6 +60,8 @@ struct Workspace {
     vehicles: Vec<VehiclePrediction>,
     /// [F0, F1, F2] = [Φ_l, Φ'_l, Φ''_l] A⁻¹ Φ_kᵀ for on-track axles l, k (row-major).
     flexibility: Vec<[f64; 3]>,
+    /// For each on-track axle, the range of on-track axles within its band of A⁻¹.
+    reach: Vec<(usize, usize)>,
     small_rhs: Vec<f64>,
 }
 
@@ -90,6 +92,7 @@ impl FastStepper {
             rails: vec![RailUnderWheels::default(); vehicles],
             vehicles: vec![VehiclePrediction::default(); vehicles],
             flexibility: vec![[0.0; 3]; axles * axles],
+            reach: vec![(0, 0); axles],
             small_rhs: vec![0.0; axles],
         };
         Ok(Self { nm, blocks: coupling.blocks(), coupling, factor, inverse, lu: DenseLu::with_capacity(axles), ws })
@@ -157,10 +160,10 @@ impl FastStepper {
         ws.z.copy_from_slice(&ws.rhs);
         self.factor.solve_in_place(&mut ws.z);
         if !ws.on_track.is_empty() {
-            self.assemble_axle_system();
+            let (kl, ku) = self.assemble_axle_system();
             let ws = &mut self.ws;
             let m = ws.on_track.len();
-            self.lu.factor().map_err(|e| format!("axle system singular at axle {}", ws.on_track[e.column].0))?;
+            self.lu.factor(kl, ku).map_err(|e| format!("axle system singular at axle {}", ws.on_track[e.column].0))?;
             self.lu.solve_in_place(&mut ws.small_rhs[..m]);
             self.subtract_axle_responses();
         }
@@ -170,29 +173,45 @@ impl FastStepper {
     }
 
     /// (I + Z A⁻¹ Φᵀ) y = Z z on the axles on the track: row j couples through the blocks
-    /// T_jl to the axles l of the same vehicle, and through A⁻¹ to every axle k.
-    fn assemble_axle_system(&mut self) {
+    /// T_jl to the axles l of the same vehicle, and through A⁻¹ to the axles k within the
+    /// band of A⁻¹ of axle l. Axles are in track order, so each of these sets is a contiguous
+    /// range and the system is banded. Returns (kl, ku), its lower and upper bandwidth.
+    fn assemble_axle_system(&mut self) -> (usize, usize) {
         let ws = &mut self.ws;
         let m = ws.on_track.len();
-        for (a, (_, sl)) in ws.on_track.iter().enumerate() {
-            for (b, (_, sk)) in ws.on_track.iter().enumerate() {
-                ws.flexibility[a * m + b] = flexibility(&self.inverse, sl, sk);
+        let reach_dofs = self.inverse.width() + 3;
+        // reach[c] = range of axles b with F[c][b] possibly nonzero; first DOFs are non-increasing.
+        let mut lo = 0;
+        for c in 0..m {
+            let fc = ws.on_track[c].1.first_dof;
+            while ws.on_track[lo].1.first_dof > fc + reach_dofs {
+                lo += 1;
+            }
+            let hi = (c..m).take_while(|&b| fc - ws.on_track[b].1.first_dof <= reach_dofs).last().unwrap_or(c);
+            ws.reach[c] = (lo, hi);
+            let sc = &ws.on_track[c].1;
+            for b in lo..=hi {
+                ws.flexibility[c * m + b] = flexibility(&self.inverse, sc, &ws.on_track[b].1);
             }
         }
         self.lu.reset(m);
+        let (mut kl, mut ku) = (0, 0);
         for (a, &(j, _)) in ws.on_track.iter().enumerate() {
             self.lu.add(a, a, 1.0);
             let mut zz = 0.0;
             for (c, (l, sl)) in ws.on_track.iter().enumerate().filter(|(_, (l, _))| l / WHEELSETS == j / WHEELSETS) {
                 let t = self.blocks.map(|b| b[(j % WHEELSETS, l % WHEELSETS)]);
                 zz += t[0] * sl.interpolate(&ws.z) + t[1] * sl.slope(&ws.z) + t[2] * sl.curvature(&ws.z);
-                for b in 0..m {
+                let (lo, hi) = ws.reach[c];
+                for b in lo..=hi {
                     let f = ws.flexibility[c * m + b];
                     self.lu.add(a, b, t[0] * f[0] + t[1] * f[1] + t[2] * f[2]);
                 }
+                (kl, ku) = (kl.max(a.saturating_sub(lo)), ku.max(hi.saturating_sub(a)));
             }
             ws.small_rhs[a] = zz;
         }
+        (kl, ku)
     }
 
     /// z -= A⁻¹ Φᵀ y, one column of the band of A⁻¹ per shape-function entry: the response
