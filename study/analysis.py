@@ -83,31 +83,28 @@ def fit_damped(t, y, f_guess, sig_max=400.0):
     (f, s), the linear coefficients solved exactly. Returns f, s, amplitude at t[0], rms residual."""
     tt = np.asarray(t, float) - t[0]
     y = np.asarray(y, float)
-    best = (np.inf, f_guess, 0.0, 0.0)
+    base = np.column_stack([np.ones_like(tt), tt])
+
+    def search(freqs, decays, best):
+        """Least-squares fit of a e^(-sigma t) cos(2 pi f t + phase) + linear trend on a grid."""
+        for f in freqs:
+            c, s_ = np.cos(2 * np.pi * f * tt), np.sin(2 * np.pi * f * tt)
+            for sg in decays:
+                e = np.exp(-sg * tt)
+                X = np.column_stack([e * c, e * s_, base])
+                coef, res, *_ = np.linalg.lstsq(X, y, rcond=None)
+                r = float(res[0]) if res.size else float(np.sum((X @ coef - y) ** 2))
+                if r < best[0]:
+                    best = (r, f, sg, float(np.hypot(coef[0], coef[1])))
+        return best
+
     fs = f_guess * np.linspace(0.6, 1.5, 46)
     ss = np.linspace(0.0, sig_max, 81)
-    base = np.column_stack([np.ones_like(tt), tt])
-    for f in fs:
-        c, s_ = np.cos(2 * np.pi * f * tt), np.sin(2 * np.pi * f * tt)
-        for sg in ss:
-            e = np.exp(-sg * tt)
-            X = np.column_stack([e * c, e * s_, base])
-            coef, res, *_ = np.linalg.lstsq(X, y, rcond=None)
-            r = float(res[0]) if res.size else float(np.sum((X @ coef - y) ** 2))
-            if r < best[0]:
-                best = (r, f, sg, float(np.hypot(coef[0], coef[1])))
+    best = search(fs, ss, (np.inf, f_guess, 0.0, 0.0))
     # refine around the best grid point
-    r0, f0, s0, a0 = best
+    _, f0, s0, _ = best
     df, ds = fs[1] - fs[0], ss[1] - ss[0]
-    for f in np.linspace(f0 - df, f0 + df, 11):
-        c, s_ = np.cos(2 * np.pi * f * tt), np.sin(2 * np.pi * f * tt)
-        for sg in np.linspace(max(0.0, s0 - ds), s0 + ds, 11):
-            e = np.exp(-sg * tt)
-            X = np.column_stack([e * c, e * s_, base])
-            coef, res, *_ = np.linalg.lstsq(X, y, rcond=None)
-            r = float(res[0]) if res.size else float(np.sum((X @ coef - y) ** 2))
-            if r < best[0]:
-                best = (r, f, sg, float(np.hypot(coef[0], coef[1])))
+    best = search(np.linspace(f0 - df, f0 + df, 11), np.linspace(max(0.0, s0 - ds), s0 + ds, 11), best)
     r, f, sg, a = best
     return f, sg, a, float(np.sqrt(r / max(1, y.size)))
 
