@@ -70,13 +70,13 @@ impl FastStepper {
         let a = sys.track_effective(&nm);
         let factor = BandLdlt::factor(&a).map_err(|e| format!("track matrix not positive definite at DOF {} (pivot {})", e.row, e.pivot))?;
         let width = decay_width(&factor, &sys.track.free);
-        let entries = factor.dim().saturating_mul(width + 1);
+        let entries = factor.dim().saturating_mul(2 * width + 1);
         if entries > MAX_INVERSE_ENTRIES {
             return Err(format!(
                 "the track's influence band of {width} DOFs over {} DOFs needs {} MiB (limit {} MiB): use fewer elements or a shorter step",
                 factor.dim(),
-                entries * 8 >> 20,
-                MAX_INVERSE_ENTRIES * 8 >> 20
+                (entries * 8) >> 20,
+                (MAX_INVERSE_ENTRIES * 8) >> 20
             ));
         }
         let inverse = factor.inverse_band(width);
