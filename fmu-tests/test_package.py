@@ -1,5 +1,8 @@
 """The archive and its modelDescription as importers see them."""
 
+import os
+import subprocess
+import sys
 import zipfile
 
 from fmpy.validation import validate_fmu
@@ -7,6 +10,16 @@ from fmpy.validation import validate_fmu
 
 def test_validate_fmu_finds_no_problem(fmu_path):
     assert validate_fmu(fmu_path) == []
+
+
+def test_fmu_manipulation_toolbox_check_finds_no_problem(fmu_path):
+    """A second, independent validator: fmutool's conformity (XSD) and semantic checks."""
+    fmutool = os.path.join(os.path.dirname(sys.executable), "fmutool")
+    done = subprocess.run([fmutool, "-input", fmu_path, "-check"], capture_output=True, text=True, timeout=120)
+    log = done.stdout + done.stderr
+    assert done.returncode == 0, log
+    assert "seems to be compliant with FMI-2.0" in log and "No semantic error" in log, log
+    assert "ERROR" not in log and "WARNING" not in log, log
 
 
 def test_archive_layout(fmu_path):
