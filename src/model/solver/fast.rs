@@ -98,11 +98,6 @@ impl FastStepper {
         Ok(Self { nm, blocks: coupling.blocks(), coupling, factor, inverse, lu: DenseLu::with_capacity(axles), ws })
     }
 
-    /// Width (in DOFs) of the stored band of A⁻¹.
-    pub fn inverse_width(&self) -> usize {
-        self.inverse.width()
-    }
-
     /// One Newmark step of length nm.h from state.time.
     pub fn advance(&mut self, sys: &System, state: &mut State) -> Result<(), String> {
         let t1 = state.time + self.nm.h;
