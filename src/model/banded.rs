@@ -45,6 +45,11 @@ impl SymBand {
         }
     }
 
+    /// alpha * A.
+    pub fn scaled(&self, alpha: f64) -> SymBand {
+        SymBand { upper: self.upper.iter().map(|r| r.map(|x| alpha * x)).collect() }
+    }
+
     /// alpha * A + beta * B.
     pub fn combine(alpha: f64, a: &SymBand, beta: f64, b: &SymBand) -> SymBand {
         let upper = a

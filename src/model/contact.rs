@@ -156,9 +156,8 @@ impl HertzCoupling {
     /// The increment with the rail held at its prediction is A_vv⁻¹ (F - C ẋ* - K x*),
     /// F = -kH E (V* - W*); then P = kH (V* + that increment - W*) - T0 d.
     fn predict(&self, x: Vector10, v: Vector10, rail: &RailUnderWheels) -> VehiclePrediction {
-        let e = wheelset_selector();
         let squeeze = x.fixed_rows::<WHEELSETS>(SPRUNG) - rail.w;
-        let free = self.a_inv * (-(self.mats.damping * v) - self.mats.stiffness * x - self.kh * e * squeeze);
+        let free = self.a_inv * (-(self.mats.damping * v) - self.mats.stiffness * x) - self.kh * self.a_inv_e * squeeze;
         let p_known = self.kh * (squeeze + free.fixed_rows::<WHEELSETS>(SPRUNG));
         VehiclePrediction { x, v, free, p_known }
     }

@@ -53,7 +53,6 @@ struct Workspace {
     v_pred: Vec<f64>,
     rhs: Vec<f64>,
     z: Vec<f64>,
-    shapes: Vec<Option<Shape>>,
     /// The axles on the compliant track (index, shape), ascending index.
     on_track: Vec<(usize, Shape)>,
     rails: Vec<RailUnderWheels>,
@@ -87,7 +86,6 @@ impl FastStepper {
             v_pred: vec![0.0; n],
             rhs: vec![0.0; n],
             z: vec![0.0; n],
-            shapes: vec![None; axles],
             on_track: Vec::with_capacity(axles),
             rails: vec![RailUnderWheels::default(); vehicles],
             vehicles: vec![VehiclePrediction::default(); vehicles],
@@ -119,9 +117,7 @@ impl FastStepper {
             *rail = RailUnderWheels::default();
             for w in 0..WHEELSETS {
                 let j = WHEELSETS * iv + w;
-                let shape = sys.track.shape_at(sys.train.axle_position(j, t1));
-                ws.shapes[j] = shape;
-                if let Some(s) = shape {
+                if let Some(s) = sys.track.shape_at(sys.train.axle_position(j, t1)) {
                     ws.on_track.push((j, s));
                     rail.on_track[w] = true;
                     rail.w[w] = s.interpolate(&ws.q_pred);
@@ -230,15 +226,14 @@ impl FastStepper {
     /// The vehicles at the end of the step, from the rail under their wheels.
     fn recover_vehicles(&mut self, sys: &System, state: &mut State) {
         let ws = &mut self.ws;
+        for (j, s) in &ws.on_track {
+            let (rail, w) = (&mut ws.rails[j / WHEELSETS], j % WHEELSETS);
+            rail.d[w] = s.interpolate(&ws.z);
+            rail.d_slope[w] = s.slope(&ws.z);
+            rail.d_curvature[w] = s.curvature(&ws.z);
+        }
         for iv in 0..sys.train.vehicles {
-            let rail = &mut ws.rails[iv];
-            for w in 0..WHEELSETS {
-                if let Some(s) = ws.shapes[WHEELSETS * iv + w] {
-                    rail.d[w] = s.interpolate(&ws.z);
-                    rail.d_slope[w] = s.slope(&ws.z);
-                    rail.d_curvature[w] = s.curvature(&ws.z);
-                }
-            }
+            let rail = &ws.rails[iv];
             let step = self.coupling.recover(&self.nm, &ws.vehicles[iv], rail);
             let range = DOFS * iv..DOFS * (iv + 1);
             state.x[range.clone()].copy_from_slice(step.x.as_slice());

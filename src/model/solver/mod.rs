@@ -7,12 +7,13 @@ pub mod reference;
 use super::banded::{BandLdlt, SymBand};
 use super::config::ContactModel;
 use super::simulation::{State, System};
+use super::vehicle::{wheelset_dof, DOFS, WHEELSETS};
 
 /// Accelerations at t = 0 from the equations of motion with the state at rest: only static
 /// loads already standing on the compliant track (and moving forces on it) accelerate it.
 /// With rigid contact, the wheelsets on the track move with it, so their mass joins the track's.
 pub fn initial_accelerations(sys: &System, state: &mut State) {
-    let mut mass = SymBand::combine(sys.config.track.mass, &sys.track.mass, 0.0, &sys.track.mass);
+    let mut mass = sys.track.mass.scaled(sys.config.track.mass);
     let mut load = vec![0.0; sys.track.dofs()];
     let rigid = sys.config.contact == ContactModel::Rigid;
     let mw = sys.config.vehicle.mw;
@@ -38,7 +39,7 @@ pub fn initial_accelerations(sys: &System, state: &mut State) {
     state.qdd = load;
     if rigid {
         for (j, s) in on_track {
-            let wheel = super::vehicle::DOFS * (j / 4) + super::vehicle::wheelset_dof(j % 4);
+            let wheel = DOFS * (j / WHEELSETS) + wheelset_dof(j % WHEELSETS);
             state.xdd[wheel] = s.interpolate(&state.qdd);
             state.p[j] = -mw * state.xdd[wheel];
         }
