@@ -251,7 +251,7 @@ impl Config {
         if self.dt > 0.1 {
             return Err(reject("solver.dt", self.dt, "at most 0.1 s"));
         }
-        positive("gravity", self.gravity)?;
+        positive("g", self.gravity)?;
         for (i, &x) in self.probes.iter().enumerate() {
             let field = format!("probe[{}].x", i + 1);
             finite(&field, x)?;
@@ -361,6 +361,9 @@ mod tests {
         let mut c = Config::default();
         c.speed = -1.0;
         assert_eq!(c.validate().unwrap_err().field, "speed");
+        let mut c = Config::default();
+        c.gravity = 0.0;
+        assert_eq!(c.validate().unwrap_err().field, "g", "fields carry the FMU's variable names");
         let mut c = Config::default();
         c.contact = ContactModel::OneWayHertz;
         assert!(c.validate().unwrap_err().to_string().contains("not implemented"));
