@@ -53,14 +53,8 @@ def bench(table):
         rows = [line.rstrip() for line in f if line.startswith("|")]
     header = (f"Measured by `make bench` on {time.strftime('%Y-%m-%d')}: {os.cpu_count()} cores, "
               f"{cpu_name()}. Every figure is a ratio or a rate from the same run.\n")
-    replace_block("bench", header + "\n" + "\n".join(dedupe_separators(rows)))
+    replace_block("bench", header + "\n" + "\n".join(rows))
     print(f"[publish] {len(rows)} table lines into {README}")
-
-
-def dedupe_separators(rows):
-    """The table's header and separator once, then every measurement row."""
-    head = [r for r in rows if r.startswith("| measurement")][:1] + [r for r in rows if r.startswith("| ---")][:1]
-    return head + [r for r in rows if not r.startswith("| measurement") and not r.startswith("| ---")]
 
 
 def main():
