@@ -214,24 +214,23 @@ fn set_integer_param(c: &mut Config, p: Param, value: i32) -> Result<(), String>
 }
 
 fn output_real(sim: &Simulation, o: Output) -> f64 {
-    // Outputs of vehicles the train does not have stay 0.
-    let vehicle = |i: usize| if i < sim.config().vehicles { sim.vehicle(i) } else { Default::default() };
+    // Outputs of vehicles the train does not have stay 0 (the Simulation answers zero for them).
     match o {
         Output::ProbeW(i) => sim.probe(i).w,
         Output::ProbeV(i) => sim.probe(i).v,
         Output::ProbeA(i) => sim.probe(i).a,
-        Output::BodyZ(i) => vehicle(i).body.z,
-        Output::BodyPhi(i) => vehicle(i).body.phi,
-        Output::BodyA(i) => vehicle(i).body.z_tt,
-        Output::BodyAlpha(i) => vehicle(i).body.phi_tt,
-        Output::BogieZ(i, k) => vehicle(i).bogies[k].z,
-        Output::BogiePhi(i, k) => vehicle(i).bogies[k].phi,
-        Output::BogieA(i, k) => vehicle(i).bogies[k].z_tt,
-        Output::BogieAlpha(i, k) => vehicle(i).bogies[k].phi_tt,
-        Output::WheelsetZ(i, j) => vehicle(i).wheelsets[j].z,
-        Output::WheelsetA(i, j) => vehicle(i).wheelsets[j].z_tt,
-        Output::WheelsetP(i, j) => vehicle(i).wheelsets[j].p,
-        Output::WheelsetR(i, j) => vehicle(i).wheelsets[j].r,
+        Output::BodyZ(i) => sim.body(i).z,
+        Output::BodyPhi(i) => sim.body(i).phi,
+        Output::BodyA(i) => sim.body(i).z_tt,
+        Output::BodyAlpha(i) => sim.body(i).phi_tt,
+        Output::BogieZ(i, k) => sim.bogie(i, k).z,
+        Output::BogiePhi(i, k) => sim.bogie(i, k).phi,
+        Output::BogieA(i, k) => sim.bogie(i, k).z_tt,
+        Output::BogieAlpha(i, k) => sim.bogie(i, k).phi_tt,
+        Output::WheelsetZ(i, j) => sim.wheelset(i, j).z,
+        Output::WheelsetA(i, j) => sim.wheelset(i, j).z_tt,
+        Output::WheelsetP(i, j) => sim.wheelset(i, j).p,
+        Output::WheelsetR(i, j) => sim.wheelset(i, j).r,
         Output::XFront => sim.x_front(),
         Output::Speed => sim.speed(),
         Output::WheelsetContact(..) => unreachable!("the generated table types {o:?} as Boolean"),
@@ -240,7 +239,7 @@ fn output_real(sim: &Simulation, o: Output) -> f64 {
 
 fn output_bool(sim: &Simulation, o: Output) -> bool {
     match o {
-        Output::WheelsetContact(i, j) => i < sim.config().vehicles && sim.vehicle(i).wheelsets[j].in_contact,
+        Output::WheelsetContact(i, j) => sim.wheelset(i, j).in_contact,
         _ => unreachable!("the generated table types {o:?} as Real"),
     }
 }

@@ -281,27 +281,46 @@ impl Simulation {
 
     /// Responses of vehicle i (0-based, i < config.vehicles); zero for a vehicle that does not exist.
     pub fn vehicle(&self, i: usize) -> VehicleResponse {
-        if i >= self.system.train.vehicles {
-            return VehicleResponse::default();
-        }
-        let s = &self.state;
-        let dof = |d: usize| (s.x[DOFS * i + d], s.xd[DOFS * i + d], s.xdd[DOFS * i + d]);
-        let body = |z: usize, phi: usize| {
-            let ((z, z_t, z_tt), (phi, phi_t, phi_tt)) = (dof(z), dof(phi));
-            BodyResponse { z, z_t, z_tt, phi, phi_t, phi_tt }
-        };
-        let q = self.system.train.axle_load;
-        let wheelset = |j: usize| {
-            let (z, z_t, z_tt) = dof(vehicle::wheelset_dof(j));
-            let axle = WHEELSETS * i + j;
-            let p = s.p[axle];
-            WheelsetResponse { z, z_t, z_tt, p, r: q + p, in_contact: true, position: self.system.train.axle_position(axle, s.time) }
-        };
         VehicleResponse {
-            body: body(BODY_Z, BODY_PHI),
-            bogies: [body(BOGIE[0].0, BOGIE[0].1), body(BOGIE[1].0, BOGIE[1].1)],
-            wheelsets: std::array::from_fn(wheelset),
+            body: self.body(i),
+            bogies: [self.bogie(i, 0), self.bogie(i, 1)],
+            wheelsets: std::array::from_fn(|j| self.wheelset(i, j)),
         }
+    }
+
+    /// Body of vehicle i; zero for a vehicle that does not exist.
+    pub fn body(&self, i: usize) -> BodyResponse {
+        self.rigid_body(i, BODY_Z, BODY_PHI)
+    }
+
+    /// Bogie k (0 = front) of vehicle i; zero for a vehicle that does not exist.
+    pub fn bogie(&self, i: usize, k: usize) -> BodyResponse {
+        self.rigid_body(i, BOGIE[k].0, BOGIE[k].1)
+    }
+
+    /// Wheelset j (0 = front) of vehicle i; zero (not in contact) for a vehicle that does not exist.
+    pub fn wheelset(&self, i: usize, j: usize) -> WheelsetResponse {
+        if i >= self.system.train.vehicles {
+            return WheelsetResponse::default();
+        }
+        let (z, z_t, z_tt) = self.vehicle_dof(i, vehicle::wheelset_dof(j));
+        let axle = WHEELSETS * i + j;
+        let p = self.state.p[axle];
+        let position = self.system.train.axle_position(axle, self.state.time);
+        WheelsetResponse { z, z_t, z_tt, p, r: self.system.train.axle_load + p, in_contact: true, position }
+    }
+
+    fn rigid_body(&self, i: usize, z: usize, phi: usize) -> BodyResponse {
+        if i >= self.system.train.vehicles {
+            return BodyResponse::default();
+        }
+        let ((z, z_t, z_tt), (phi, phi_t, phi_tt)) = (self.vehicle_dof(i, z), self.vehicle_dof(i, phi));
+        BodyResponse { z, z_t, z_tt, phi, phi_t, phi_tt }
+    }
+
+    fn vehicle_dof(&self, i: usize, d: usize) -> (f64, f64, f64) {
+        let (s, k) = (&self.state, DOFS * i + d);
+        (s.x[k], s.xd[k], s.xdd[k])
     }
 
     /// Total mechanical energy: kinetic + elastic (beam, foundation, suspension, Hertz springs)
