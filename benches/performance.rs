@@ -6,7 +6,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 use traintrack::model::banded::SymBand;
 use traintrack::model::newmark::Newmark;
-use traintrack::model::{Config, ContactModel, Simulation, SolverKind, TrackConfig};
+use traintrack::model::{Config, ContactModel, Simulation, SolverKind, SolverSettings, TrackConfig};
 
 /// Counts live and peak heap bytes, for the memory line of the table.
 struct PeakCounter;
@@ -29,22 +29,22 @@ unsafe impl GlobalAlloc for PeakCounter {
 static ALLOCATOR: PeakCounter = PeakCounter;
 
 fn paper(contact: ContactModel, solver: SolverKind) -> Config {
-    Config { contact, solver, ..Config::default() }
+    Config { contact, solver: SolverSettings { method: solver, ..Default::default() }, ..Config::default() }
 }
 
 /// Seconds per step of `steps` steps of dt, after the train has run `warmup` seconds
 /// (so that the track is full of axles).
 fn time_per_step(cfg: &Config, warmup: f64, steps: usize) -> f64 {
-    let warm = Config { solver: SolverKind::Fast, ..cfg.clone() };
+    let warm = Config { solver: SolverSettings { method: SolverKind::Fast, ..cfg.solver.clone() }, ..cfg.clone() };
     let mut sim = Simulation::new(&warm).expect("valid configuration");
     sim.step(warmup).expect("warm-up");
-    let state = sim.state();
+    let state = sim.state().clone();
     let mut sim = Simulation::new(cfg).expect("valid configuration");
     sim.restore(&state).expect("same configuration");
-    sim.step(cfg.dt).expect("first step builds the solver");
+    sim.step(cfg.solver.dt).expect("first step builds the solver");
     let start = Instant::now();
     for _ in 0..steps {
-        sim.step(cfg.dt).expect("step");
+        sim.step(cfg.solver.dt).expect("step");
     }
     start.elapsed().as_secs_f64() / steps as f64
 }

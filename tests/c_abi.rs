@@ -279,7 +279,8 @@ fn serialized_state_round_trips_and_corruption_is_rejected() {
         let mut t = 0.0;
         assert_eq!(fmi2GetRealStatus(c, FMI2_LAST_SUCCESSFUL_TIME, &mut t), Fmi2Status::Ok);
         assert_eq!(t, 1e-3);
-        assert_eq!(get_real(c, "train.x_front"), 10.0 + 30.0 * 1e-3);
+        // The front position is integrated step by step: equal to x0 + v t up to round-off.
+        assert!((get_real(c, "train.x_front") - (10.0 + 30.0 * 1e-3)).abs() < 1e-12);
 
         bytes[size / 2] ^= 1;
         let mut rejected: Fmi2FmuState = ptr::null_mut();

@@ -1,11 +1,11 @@
 //! Inputs at the edges of what validation lets through: the simulation answers with an error or
 //! with finite numbers, never with a panic, a NaN output or an unbounded allocation.
 
-use traintrack::model::{Config, ContactModel, Simulation, TrackConfig, VehicleConfig};
+use traintrack::model::{Config, ContactModel, Simulation, SolverSettings, TrackConfig, VehicleConfig};
 
 #[test]
 fn a_mesh_too_fine_for_the_step_is_refused_before_allocating() {
-    let cfg = Config { track: TrackConfig { elements: 10_000, ..TrackConfig::default() }, dt: 0.05, ..Config::default() };
+    let cfg = Config { track: TrackConfig { elements: 10_000, ..TrackConfig::default() }, solver: SolverSettings { dt: 0.05, ..Default::default() }, ..Config::default() };
     let err = Simulation::new(&cfg).expect_err("an inverse band of gigabytes must be refused");
     assert_eq!(err.field, "track.elements");
     assert!(err.to_string().contains("MiB"), "{err}");
@@ -21,7 +21,7 @@ fn extreme_valid_inputs_never_panic_or_leak_nan() {
         Config { kh: 1e15, ..base.clone() },
         Config { kh: 1e-6, ..base.clone() },
         Config { contact: ContactModel::Rigid, speed: 3000.0, ..base.clone() },
-        Config { dt: 0.1, ..base.clone() },
+        Config { solver: SolverSettings { dt: 0.1, ..Default::default() }, ..base.clone() },
         Config { vehicle: VehicleConfig { mw: 1e-9, mt: 1e-9, jt: 1e-9, ..VehicleConfig::default() }, ..base.clone() },
         Config { track: TrackConfig { k: 1e-12, c: 0.0, mu: 0.0, ..base.track.clone() }, ..base.clone() },
         Config { x0: -1e12, ..base.clone() },
@@ -31,7 +31,7 @@ fn extreme_valid_inputs_never_panic_or_leak_nan() {
         cfg.validate().expect("the case must pass validation");
         let Ok(mut sim) = Simulation::new(&cfg) else { continue };
         for _ in 0..200 {
-            if sim.step(cfg.dt * 0.7).is_err() {
+            if sim.step(cfg.solver.dt * 0.7).is_err() {
                 break;
             }
             let v = sim.vehicle(0);

@@ -52,7 +52,7 @@ fn integer_limits_in_the_xml_are_the_ones_the_binary_enforces() {
         (attribute(element, "min").unwrap().parse::<usize>().unwrap(), attribute(element, "max").unwrap().parse::<usize>().unwrap())
     };
     assert_eq!(limits("track.elements"), (2, traintrack::model::config::MAX_ELEMENTS));
-    assert_eq!(limits("vehicles"), (0, traintrack::traintrack::MAX_VEHICLES));
+    assert_eq!(limits("vehicles"), (0, traintrack::model::config::MAX_VEHICLES));
 }
 
 #[test]

@@ -24,11 +24,11 @@ fn settled_deflections(ends: TrackEnds) -> (f64, f64, f64) {
     c.speed = 0.0;
     c.x0 = length / 2.0;
     c.moving_forces = vec![(0.0, p)];
-    c.dt = 1e-3;
+    c.solver.dt = 1e-3;
     let mut sim = new_sim(&c);
     // Average acceleration leaves the stiffest, barely damped FEM modes flipping sign from step
     // to step around the static state; the mean of two consecutive steps cancels that flip.
-    run(&mut sim, 3.0 - c.dt);
+    run(&mut sim, 3.0 - c.solver.dt);
     let before = (sim.track_point(length / 2.0).w, sim.track_point(length / 4.0).w);
     run(&mut sim, 3.0);
     let exact_mid = match ends {

@@ -16,7 +16,7 @@ fn scenario(contact: ContactModel, kh: f64) -> Config {
     c.track.elements = 80;
     c.probes = [10.0, 20.0, 30.0];
     // contact frequency sqrt(kH / Mw) / 2 pi = 1.41 kHz at kH = 1.4e11: 70 steps per period
-    c.dt = 1e-5;
+    c.solver.dt = 1e-5;
     c
 }
 

@@ -25,7 +25,7 @@ fn standing(contact: ContactModel, damped: bool) -> Config {
         c.vehicle.c1 = 0.0;
         c.vehicle.c2 = 0.0;
     }
-    c.dt = 1e-4;
+    c.solver.dt = 1e-4;
     c
 }
 
@@ -46,7 +46,7 @@ fn undamped_standing_train_conserves_energy() {
         let mut sim = new_sim(&c);
         let e0 = sim.energy();
         let (mut worst, mut wmin, mut wmax) = (0.0f64, f64::INFINITY, f64::NEG_INFINITY);
-        run_with(&mut sim, 2000.0 * c.dt, |s| {
+        run_with(&mut sim, 2000.0 * c.solver.dt, |s| {
             worst = worst.max((s.energy() - e0).abs() / scale);
             let w = s.track_point(30.0).w;
             wmin = wmin.min(w);
@@ -69,7 +69,7 @@ fn damped_standing_train_energy_never_rises() {
         let mut sim = new_sim(&c);
         let mut prev = sim.energy();
         let mut worst_rise = 0.0f64;
-        run_with(&mut sim, 2000.0 * c.dt, |s| {
+        run_with(&mut sim, 2000.0 * c.solver.dt, |s| {
             let e = s.energy();
             worst_rise = worst_rise.max((e - prev) / scale);
             prev = e;

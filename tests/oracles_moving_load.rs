@@ -35,7 +35,7 @@ fn check_speed(v: f64, length: f64, elements: usize) -> (f64, f64) {
         n_samples += 1;
     });
     // Whole profile at the instant the load is at mid-track.
-    assert!((sim.x_front() - mid).abs() <= v * c.dt, "x_front = {}", sim.x_front());
+    assert!((sim.x_front() - mid).abs() <= v * c.solver.dt, "x_front = {}", sim.x_front());
     let xf = sim.x_front();
     let mut worst_prof = 0.0f64;
     for i in -80..=80 {

@@ -23,7 +23,7 @@ fn state_at(contact: ContactModel, dt: f64, t: f64) -> Vec<f64> {
     c.track.length = 40.0;
     c.track.elements = 80;
     c.probes = [10.0, 20.0, 30.0];
-    c.dt = dt;
+    c.solver.dt = dt;
     let mut sim = new_sim(&c);
     run(&mut sim, t);
     assert!((sim.time() - t).abs() < 1e-9, "time {} != {t}", sim.time());

@@ -21,7 +21,7 @@ fn check_speed(v: f64) {
     c.x0 = 0.0;
     let p = 1.0e5;
     c.moving_forces = vec![(0.0, p)];
-    c.dt = 1e-4;
+    c.solver.dt = 1e-4;
     let oracle = SimplySupportedMoving { l, ei, m, kf, c: 0.0, mu: 0.0, p, v };
     let n_modes = 99; // odd modes only act at mid-span; the quasi-static tail is ~ 1/n^4
     let t_end = l / v;

@@ -20,11 +20,11 @@ fn static_point_load_matches_infinite_beam() {
     c.speed = 0.0;
     c.x0 = 50.0;
     c.moving_forces = vec![(0.0, p)];
-    c.dt = 1e-3;
+    c.solver.dt = 1e-3;
     let beam = beam_of(&c);
     let mut sim = new_sim(&c);
     // The damped track settles in a few ms (c / 2m = 1185 1/s); 0.5 s is 500 steps.
-    run(&mut sim, 0.5 - c.dt);
+    run(&mut sim, 0.5 - c.solver.dt);
     let before = sim.track_point(50.0).w;
     run(&mut sim, 0.5);
     let w0 = beam.static_w(p, 0.0);
@@ -60,7 +60,7 @@ fn standing_train_settles_on_superposed_static_deflection() {
         c.speed = 0.0;
         c.x0 = 60.0;
         c.contact = contact;
-        c.dt = 1e-3;
+        c.solver.dt = 1e-3;
         let q = c.axle_load();
         let beam = beam_of(&c);
         let mut sim = new_sim(&c);

@@ -80,7 +80,7 @@ fn free_vibration_in_fixed_wheelset_modes() {
     c.track.length = 40.0;
     c.track.elements = 80;
     c.probes = [10.0, 20.0, 30.0];
-    c.dt = 1e-3;
+    c.solver.dt = 1e-3;
     let (m, _, k) = veh_of(&c.vehicle).matrices(); // oracle matrices (checked equal to the model's above)
     // mass-normalised modes of the 6x6 problem via M^-1/2 K M^-1/2 (M diagonal)
     let mi = DMatrix::from_fn(6, 6, |i, j| if i == j { 1.0 / m[(i, i)].sqrt() } else { 0.0 });
@@ -95,21 +95,21 @@ fn free_vibration_in_fixed_wheelset_modes() {
         let amp = phi.iter().enumerate().map(|(i, p)| p.abs() * if i % 2 == 1 { if i == 1 { c.vehicle.a } else { c.vehicle.b } } else { 1.0 }).fold(0.0, f64::max);
         let phi: Vec<f64> = phi.iter().map(|p| p * 1e-3 / amp).collect();
         let mut sim = common::sim::new_sim(&c);
-        let mut st = sim.state();
+        let mut st = sim.state().clone();
         for i in 0..6 {
-            st.vehicles[0][i] = phi[i];
-            st.vehicles[1][i] = 0.0;
-            st.vehicles[2][i] = -omega * omega * phi[i];
+            st.x[i] = phi[i];
+            st.xd[i] = 0.0;
+            st.xdd[i] = -omega * omega * phi[i];
         }
         for j in 0..4 {
             // wheelset at rest on rigid ground: contact force from the wheelset equation, P = -(K x)_j
             let kx: f64 = (0..6).map(|i| k[(6 + j, i)] * phi[i]).sum();
-            st.contact_forces[j] = -kx;
+            st.p[j] = -kx;
         }
         sim.restore(&st).expect("restore");
-        let omega_h = 2.0 / c.dt * (omega * c.dt / 2.0).atan();
+        let omega_h = 2.0 / c.solver.dt * (omega * c.solver.dt / 2.0).atan();
         let periods = 3.0;
-        let t_end = (periods * 2.0 * std::f64::consts::PI / omega / c.dt).round() * c.dt;
+        let t_end = (periods * 2.0 * std::f64::consts::PI / omega / c.solver.dt).round() * c.solver.dt;
         let (mut worst_h, mut worst_c) = (0.0f64, 0.0f64);
         let norm = phi.iter().map(|p| p.abs()).fold(0.0, f64::max);
         common::sim::run_with(&mut sim, t_end, |s| {
@@ -127,7 +127,7 @@ fn free_vibration_in_fixed_wheelset_modes() {
         report(&format!("free vibration {name} ({:.4} Hz) vs discrete Newmark solution", omega / (2.0 * std::f64::consts::PI)), 100.0 * worst_h);
         report(&format!("free vibration {name} vs continuous cos(omega t), dt = 1e-3, 3 periods"), 100.0 * worst_c);
         assert!(worst_h < 1e-8, "{name}: deviation from phi cos(omega_h t) = {worst_h:e} of the amplitude");
-        let predicted = periods * 2.0 * std::f64::consts::PI * (omega * c.dt).powi(2) / 12.0 * 1.5; // phase drift bound
+        let predicted = periods * 2.0 * std::f64::consts::PI * (omega * c.solver.dt).powi(2) / 12.0 * 1.5; // phase drift bound
         assert!(worst_c < predicted.max(1e-6), "{name}: deviation from phi cos(omega t) = {worst_c:e} (phase-error bound {predicted:e})");
     }
 }

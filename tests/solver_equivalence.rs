@@ -2,13 +2,13 @@
 //! (paper eqs. 6-9 assembled and factored every step), for both contact models, while axles
 //! enter and leave the compliant section.
 
-use traintrack::model::{Config, ContactModel, Simulation, SolverKind, TrackConfig};
+use traintrack::model::{Config, ContactModel, Simulation, SolverKind, SolverSettings, TrackConfig};
 
 /// Two vehicles entering and leaving a short track: every axle couples with every other.
 fn short_track(contact: ContactModel, solver: SolverKind) -> Config {
     Config {
         contact,
-        solver,
+        solver: SolverSettings { method: solver, ..Default::default() },
         vehicles: 2,
         speed: 40.0,
         x0: 20.0,
@@ -21,7 +21,7 @@ fn short_track(contact: ContactModel, solver: SolverKind) -> Config {
 /// Four vehicles filling the paper's track: far axles are decoupled (beyond the band of A⁻¹),
 /// so the axle system is solved as a banded matrix.
 fn full_track(contact: ContactModel, solver: SolverKind) -> Config {
-    Config { contact, solver, vehicles: 4, x0: 99.0, ..Default::default() }
+    Config { contact, solver: SolverSettings { method: solver, ..Default::default() }, vehicles: 4, x0: 99.0, ..Default::default() }
 }
 
 fn max_abs(v: &[f64]) -> f64 {
@@ -46,12 +46,13 @@ fn compare(scenario: fn(ContactModel, SolverKind) -> Config, contact: ContactMod
         reference.step(1e-4).unwrap();
         let (a, b) = (fast.state(), reference.state());
         for k in 0..2 {
-            for (part, x, y) in [(0, &a.track[k], &b.track[k]), (1, &a.vehicles[k], &b.vehicles[k])] {
+            let (track, vehicles) = ([[&a.q, &b.q], [&a.qd, &b.qd]], [[&a.x, &b.x], [&a.xd, &b.xd]]);
+            for (part, [x, y]) in [(0, track[k]), (1, vehicles[k])] {
                 diff[part][k] = diff[part][k].max(max_diff(x, y));
                 scale[part][k] = scale[part][k].max(max_abs(y));
             }
         }
-        force = force.max(max_diff(&a.contact_forces, &b.contact_forces) / q_load);
+        force = force.max(max_diff(&a.p, &b.p) / q_load);
     }
     let trajectory = (0..4).map(|i| diff[i / 2][i % 2] / scale[i / 2][i % 2]).fold(0.0, f64::max);
     println!("EQUIVALENCE {contact:?}: trajectory {trajectory:.3e}, contact force {force:.3e} of Q");

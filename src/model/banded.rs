@@ -288,6 +288,10 @@ impl InverseBand {
         self.width
     }
 
+    pub fn bytes(&self) -> usize {
+        self.rows.len() * std::mem::size_of::<f64>()
+    }
+
     /// Z[i][j], zero beyond the stored band.
     pub fn get(&self, i: usize, j: usize) -> f64 {
         if i.abs_diff(j) > self.width {

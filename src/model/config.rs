@@ -3,37 +3,16 @@
 //! A `Config` that passed [`Config::validate`] builds a [`crate::model::Simulation`];
 //! nothing downstream re-checks these invariants.
 
+use super::contact::{ContactLaw, ContactModel};
+use super::settings::SolverSettings;
+use super::validation::{finite, non_negative, number, positive, reject, ConfigError};
 use serde::{Deserialize, Serialize};
-use std::fmt;
 
-/// Wheel-rail contact law (the FMU's `contact` enumeration, 1-based there).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub enum ContactModel {
-    TwoWayHertz = 1,
-    Rigid = 2,
-    OneWayHertz = 3,
-    NonlinearHertz = 4,
-}
+include!(concat!(env!("OUT_DIR"), "/limits.rs"));
 
-impl ContactModel {
-    pub fn from_index(i: i64) -> Option<Self> {
-        match i {
-            1 => Some(Self::TwoWayHertz),
-            2 => Some(Self::Rigid),
-            3 => Some(Self::OneWayHertz),
-            4 => Some(Self::NonlinearHertz),
-            _ => None,
-        }
-    }
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::TwoWayHertz => "two-way Hertz",
-            Self::Rigid => "rigid",
-            Self::OneWayHertz => "one-way Hertz",
-            Self::NonlinearHertz => "nonlinear Hertz",
-        }
-    }
-}
+/// Longest compliant section, m: with at most MAX_ELEMENTS elements, longer ones would give
+/// elements of over 10 m, far too coarse for a beam whose deflection decays within a few metres.
+pub const MAX_TRACK_LENGTH: f64 = 1e5;
 
 /// Boundary conditions at x = 0 and x = L.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -50,14 +29,6 @@ impl TrackEnds {
             _ => None,
         }
     }
-}
-
-/// Which linear solver advances the Newmark step. Both give the same trajectory;
-/// `Reference` assembles and factors the whole system every step (for tests and benchmarks).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub enum SolverKind {
-    Fast,
-    Reference,
 }
 
 /// Euler-Bernoulli beam on a viscoelastic Winkler foundation (both rails together).
@@ -157,13 +128,11 @@ pub struct Config {
     pub x0: f64,
     pub track: TrackConfig,
     pub vehicle: VehicleConfig,
-    /// Internal Newmark step, s.
-    pub dt: f64,
+    pub solver: SolverSettings,
     /// Track probe positions, m.
     pub probes: [f64; 3],
     /// Gravity g, m/s^2 (static axle load Q = g (Mc/4 + Mt/2 + Mw)).
     pub gravity: f64,
-    pub solver: SolverKind,
     /// Constant extra forces moving with the train (no vehicle): (distance behind the front, N).
     /// Used for the moving-load oracles; empty for a train.
     pub moving_forces: Vec<(f64, f64)>,
@@ -179,84 +148,32 @@ impl Default for Config {
             x0: 0.0,
             track: TrackConfig::default(),
             vehicle: VehicleConfig::default(),
-            dt: 1e-4,
+            solver: SolverSettings::default(),
             probes: [25.0, 50.0, 75.0],
             gravity: 9.81,
-            solver: SolverKind::Fast,
             moving_forces: Vec::new(),
         }
     }
 }
 
-/// A rejected input: which field, what value, what was expected.
-#[derive(Clone, Debug, PartialEq)]
-pub struct ConfigError {
-    pub field: String,
-    pub value: String,
-    pub expected: String,
-}
-
-impl fmt::Display for ConfigError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "invalid {} = {}: expected {}", self.field, self.value, self.expected)
-    }
-}
-
-impl std::error::Error for ConfigError {}
-
-fn reject(field: &str, value: impl fmt::Display, expected: &str) -> ConfigError {
-    ConfigError { field: field.into(), value: value.to_string(), expected: expected.into() }
-}
-
-fn positive(field: &str, x: f64) -> Result<(), ConfigError> {
-    if x.is_finite() && x > 0.0 {
-        Ok(())
-    } else {
-        Err(reject(field, x, "a finite number > 0"))
-    }
-}
-
-fn non_negative(field: &str, x: f64) -> Result<(), ConfigError> {
-    if x.is_finite() && x >= 0.0 {
-        Ok(())
-    } else {
-        Err(reject(field, x, "a finite number >= 0"))
-    }
-}
-
-fn finite(field: &str, x: f64) -> Result<(), ConfigError> {
-    if x.is_finite() {
-        Ok(())
-    } else {
-        Err(reject(field, x, "a finite number"))
-    }
-}
-
-/// Upper limits that keep one instance within memory and time a host can afford.
-pub const MAX_ELEMENTS: usize = 10_000;
-pub const MAX_VEHICLES: usize = 64;
-
 impl Config {
     /// Checks every field; the first bad one is reported.
     pub fn validate(&self) -> Result<(), ConfigError> {
         non_negative("speed", self.speed)?;
-        self.validate_contact()?;
+        self.contact_law()?;
         if self.vehicles > MAX_VEHICLES {
             return Err(reject("vehicles", self.vehicles, &format!("0..={MAX_VEHICLES}")));
         }
         finite("train.x0", self.x0)?;
         self.validate_track()?;
         self.validate_vehicle()?;
-        positive("solver.dt", self.dt)?;
-        if self.dt > 0.1 {
-            return Err(reject("solver.dt", self.dt, "at most 0.1 s"));
-        }
+        self.solver.validate()?;
         positive("g", self.gravity)?;
         for (i, &x) in self.probes.iter().enumerate() {
             let field = format!("probe[{}].x", i + 1);
             finite(&field, x)?;
             if !(0.0..=self.track.length).contains(&x) {
-                return Err(reject(&field, x, &format!("a position on the track, 0..={}", self.track.length)));
+                return Err(reject(&field, number(x), &format!("a position on the track, 0..={}", number(self.track.length))));
             }
         }
         for (i, &(d, p)) in self.moving_forces.iter().enumerate() {
@@ -266,23 +183,17 @@ impl Config {
         Ok(())
     }
 
-    fn validate_contact(&self) -> Result<(), ConfigError> {
-        match self.contact {
-            ContactModel::TwoWayHertz | ContactModel::Rigid => {}
-            other => {
-                return Err(reject(
-                    "contact",
-                    format!("{} ({})", other as i32, other.name()),
-                    "1 (two-way Hertz) or 2 (rigid); the one-way and nonlinear laws are not implemented yet",
-                ))
-            }
-        }
-        positive("kH", self.kh)
+    /// The contact law these parameters choose, or why it cannot run.
+    pub fn contact_law(&self) -> Result<ContactLaw, ConfigError> {
+        ContactLaw::new(self.contact, self.kh)
     }
 
     fn validate_track(&self) -> Result<(), ConfigError> {
         let t = &self.track;
         positive("track.length", t.length)?;
+        if t.length > MAX_TRACK_LENGTH {
+            return Err(reject("track.length", number(t.length), &format!("at most {} m", number(MAX_TRACK_LENGTH))));
+        }
         if t.elements < 2 || t.elements > MAX_ELEMENTS {
             return Err(reject("track.elements", t.elements, &format!("2..={MAX_ELEMENTS}")));
         }
@@ -312,13 +223,13 @@ impl Config {
         non_negative("vehicle.c1", v.c1)?;
         non_negative("vehicle.c2", v.c2)?;
         if v.b >= v.a {
-            return Err(reject("vehicle.b", v.b, &format!("less than vehicle.a = {}", v.a)));
+            return Err(reject("vehicle.b", number(v.b), &format!("less than vehicle.a = {}", number(v.a))));
         }
         if v.a + v.b > v.length / 2.0 {
             return Err(reject(
                 "vehicle.a",
-                v.a,
-                &format!("a + b <= vehicle.length / 2 = {} so the axles lie within the vehicle", v.length / 2.0),
+                number(v.a),
+                &format!("a + b <= vehicle.length / 2 = {} so the axles lie within the vehicle", number(v.length / 2.0)),
             ));
         }
         Ok(())
@@ -353,7 +264,7 @@ mod tests {
         c.track.elements = 1;
         assert_eq!(c.validate().unwrap_err().field, "track.elements");
         let mut c = Config::default();
-        c.dt = f64::NAN;
+        c.solver.dt = f64::NAN;
         assert_eq!(c.validate().unwrap_err().field, "solver.dt");
         let mut c = Config::default();
         c.probes[2] = 150.0;
@@ -367,5 +278,10 @@ mod tests {
         let mut c = Config::default();
         c.contact = ContactModel::OneWayHertz;
         assert!(c.validate().unwrap_err().to_string().contains("not implemented"));
+        let mut c = Config::default();
+        c.track.length = 1e308;
+        let e = c.validate().unwrap_err();
+        assert_eq!(e.field, "track.length", "{e}");
+        assert!(e.to_string().contains("1e308") && e.to_string().len() < 120, "{e}");
     }
 }

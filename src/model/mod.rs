@@ -1,15 +1,31 @@
 //! The physics of the coupled train-track system. No FMI types, no C types, no logging here.
+//!
+//! Data flows one way: [`config`] (validated parameters) -> [`system`] (what they build once) ->
+//! per step the train's motion ([`train`]) and the [`contact`] set -> [`solver`] -> [`state`] ->
+//! [`response`]. [`simulation`] drives it.
 
 pub mod banded;
+pub mod banded_lu;
 pub mod config;
 pub mod contact;
-pub mod dense_lu;
 pub mod newmark;
+pub mod rail;
+pub mod response;
+pub mod serde_bits;
+pub mod settings;
 pub mod simulation;
 pub mod solver;
+pub mod state;
+pub mod system;
 pub mod track;
 pub mod train;
+pub mod validation;
 pub mod vehicle;
 
-pub use config::{Config, ConfigError, ContactModel, SolverKind, TrackConfig, TrackEnds, VehicleConfig};
-pub use simulation::{BodyResponse, SimState, Simulation, StepError, TrackPoint, VehicleResponse, WheelsetResponse};
+pub use config::{Config, TrackConfig, TrackEnds, VehicleConfig};
+pub use contact::{ContactLaw, ContactModel};
+pub use response::{BodyResponse, TrackPoint, VehicleResponse, WheelsetResponse};
+pub use settings::{SolverKind, SolverSettings};
+pub use simulation::{Simulation, StepError};
+pub use state::State;
+pub use validation::ConfigError;

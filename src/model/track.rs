@@ -6,6 +6,7 @@
 
 use super::banded::SymBand;
 use super::config::{TrackConfig, TrackEnds};
+use super::newmark::Newmark;
 
 /// Hermite shape functions of one element evaluated at a point, with the end conditions
 /// applied (entries of eliminated DOFs are zero).
@@ -107,6 +108,47 @@ impl Track {
             }
         }
         Some(s)
+    }
+}
+
+/// The track's matrices in the equation B q̈ + C q̇ + K q = f (model.md section 2):
+/// B = m M, C = c M + mu EI Kb, K = EI Kb + k M.
+#[derive(Clone, Debug)]
+pub struct TrackMatrices {
+    pub inertia: SymBand,
+    pub damping: SymBand,
+    pub stiffness: SymBand,
+}
+
+impl TrackMatrices {
+    pub fn new(track: &Track, cfg: &TrackConfig) -> Self {
+        Self {
+            inertia: track.mass.scaled(cfg.mass),
+            damping: SymBand::combine(cfg.c, &track.mass, cfg.mu * cfg.ei, &track.bending),
+            stiffness: SymBand::combine(cfg.k, &track.mass, cfg.ei, &track.bending),
+        }
+    }
+
+    /// The Newmark step matrix K + a0 B + a1 C, with the DOFs the ends fix as identity rows.
+    pub fn effective(&self, nm: &Newmark, free: &[bool]) -> SymBand {
+        let mut a = SymBand::combine(1.0, &SymBand::combine(1.0, &self.stiffness, nm.a0, &self.inertia), nm.a1, &self.damping);
+        for (i, free) in free.iter().enumerate() {
+            if !free {
+                a.make_identity_row(i);
+            }
+        }
+        a
+    }
+
+    /// The track's Newmark load from its predictors: -C q̇* - K q*.
+    pub fn predicted_load(&self, q_pred: &[f64], v_pred: &[f64], rhs: &mut [f64]) {
+        rhs.fill(0.0);
+        SymBand::mul_add_pair(-1.0, &self.damping, v_pred, &self.stiffness, q_pred, rhs);
+    }
+
+    /// Kinetic plus elastic (beam and foundation) energy of the track state.
+    pub fn energy(&self, q: &[f64], qd: &[f64]) -> f64 {
+        0.5 * self.inertia.quadratic_form(qd) + 0.5 * self.stiffness.quadratic_form(q)
     }
 }
 

@@ -1,14 +1,52 @@
-//! The train: N_v identical vehicles in a row at one speed, their axle layout and static loads.
+//! The train: N_v identical vehicles in a row, their axle layout and static loads, and the
+//! train's longitudinal motion (front position, speed, acceleration), which is state.
 
+use super::vehicle::{axle_offsets, wheelset_dof, DOFS, WHEELSETS};
 use super::config::Config;
-use super::vehicle::{axle_offsets, WHEELSETS};
+use serde::{Deserialize, Serialize};
+
+/// Axle j of the train (vehicle-major, front to rear) and where it sits in the vehicles' state.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Axle {
+    pub index: usize,
+    pub vehicle: usize,
+    /// 0..4, front to rear within its vehicle.
+    pub wheelset: usize,
+}
+
+impl Axle {
+    pub fn new(index: usize) -> Self {
+        Self { index, vehicle: index / WHEELSETS, wheelset: index % WHEELSETS }
+    }
+
+    pub fn of(vehicle: usize, wheelset: usize) -> Self {
+        Self::new(WHEELSETS * vehicle + wheelset)
+    }
+
+    /// Index of this wheelset's DOF V_j in the train's vehicle vector (10 DOFs per vehicle).
+    pub fn dof(&self) -> usize {
+        vehicle_dof(self.vehicle, wheelset_dof(self.wheelset))
+    }
+}
+
+/// Index of DOF `dof` (0..10) of vehicle i in the train's vehicle vector.
+pub fn vehicle_dof(vehicle: usize, dof: usize) -> usize {
+    DOFS * vehicle + dof
+}
+
+/// The range of vehicle i's DOFs in the train's vehicle vector.
+pub fn vehicle_dofs(vehicle: usize) -> std::ops::Range<usize> {
+    DOFS * vehicle..DOFS * (vehicle + 1)
+}
+
+/// The range of vehicle i's axles in the train's axle vectors.
+pub fn vehicle_axles(vehicle: usize) -> std::ops::Range<usize> {
+    WHEELSETS * vehicle..WHEELSETS * (vehicle + 1)
+}
 
 #[derive(Clone, Debug)]
 pub struct Train {
     pub vehicles: usize,
-    pub speed: f64,
-    /// Front position at t = 0.
-    pub x0: f64,
     /// d_j: distance of axle j (vehicle-major, front to rear) behind the train front.
     pub axle_distances: Vec<f64>,
     /// Q: static load per axle, N.
@@ -21,19 +59,59 @@ impl Train {
         let axle_distances = (0..cfg.vehicles)
             .flat_map(|i| offsets.map(|d| i as f64 * cfg.vehicle.length + d))
             .collect();
-        Self { vehicles: cfg.vehicles, speed: cfg.speed, x0: cfg.x0, axle_distances, axle_load: cfg.axle_load() }
+        Self { vehicles: cfg.vehicles, axle_distances, axle_load: cfg.axle_load() }
     }
 
     pub fn axles(&self) -> usize {
         self.vehicles * WHEELSETS
     }
 
-    pub fn front(&self, t: f64) -> f64 {
-        self.x0 + self.speed * t
+    /// s_j = x_front - d_j
+    pub fn axle_position(&self, j: usize, x_front: f64) -> f64 {
+        x_front - self.axle_distances[j]
+    }
+}
+
+/// The train's longitudinal motion at one instant. All vehicles share it (rigid coupling).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct TrainMotion {
+    /// Front position x_front, m.
+    #[serde(with = "crate::model::serde_bits")]
+    pub x_front: f64,
+    /// Speed v >= 0, m/s.
+    #[serde(with = "crate::model::serde_bits")]
+    pub speed: f64,
+    /// Acceleration a, m/s², held over a step.
+    #[serde(with = "crate::model::serde_bits")]
+    pub acceleration: f64,
+}
+
+impl TrainMotion {
+    /// The motion after h with the acceleration held: exact for a constant a.
+    pub fn advanced(&self, h: f64) -> Self {
+        let (v, a) = (self.speed, self.acceleration);
+        Self { x_front: self.x_front + v * h + 0.5 * a * h * h, speed: v + a * h, acceleration: a }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn axles_map_to_their_vehicle_and_wheelset_dof() {
+        let a = Axle::new(9);
+        assert_eq!((a.vehicle, a.wheelset, a.dof()), (2, 1, 27));
+        assert_eq!(Axle::of(2, 1), a);
+        assert_eq!(vehicle_dofs(2), 20..30);
+        assert_eq!(vehicle_axles(2), 8..12);
     }
 
-    /// s_j(t) = x_front(t) - d_j
-    pub fn axle_position(&self, j: usize, t: f64) -> f64 {
-        self.front(t) - self.axle_distances[j]
+    #[test]
+    fn constant_acceleration_moves_the_front_by_v_t_plus_half_a_t_squared() {
+        let m = TrainMotion { x_front: 1.0, speed: 10.0, acceleration: -2.0 };
+        let later = m.advanced(0.5).advanced(0.5);
+        assert!((later.x_front - (1.0 + 10.0 - 1.0)).abs() < 1e-12);
+        assert!((later.speed - 8.0).abs() < 1e-12);
     }
 }

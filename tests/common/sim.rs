@@ -18,7 +18,7 @@ pub fn new_sim(c: &Config) -> Simulation {
 
 /// Steps of exactly dt until the step count reaches round(t_end / dt); calls `f` after every step.
 pub fn run_with(sim: &mut Simulation, t_end: f64, mut f: impl FnMut(&Simulation)) {
-    let dt = sim.config().dt;
+    let dt = sim.config().solver.dt;
     let done = (sim.time() / dt).round() as i64;
     let n = ((t_end / dt).round() as i64 - done).max(0);
     for _ in 0..n {

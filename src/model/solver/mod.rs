@@ -1,56 +1,108 @@
 //! The per-step linear algebra: the fast moving-low-rank solver and the plain reference solve.
-//! Both advance the same Newmark step; `fast` is the production path, `reference` checks it.
+//! Both advance the same Newmark step from the same [`ContactSet`]; `fast` is the production
+//! path, `reference` checks it. [`Steppers`] keeps the machinery of recurring step lengths.
 
 pub mod fast;
 pub mod reference;
 
-use super::banded::{BandLdlt, SymBand};
-use super::config::ContactModel;
-use super::simulation::{State, System};
-use super::vehicle::{wheelset_dof, DOFS, WHEELSETS};
+use super::contact::ContactSet;
+use super::newmark::Newmark;
+use super::settings::{SolverKind, SolverSettings};
+use super::state::State;
+use super::system::System;
+use fast::FastStepper;
+use std::fmt;
 
-/// Accelerations at t = 0 from the equations of motion with the state at rest: only static
-/// loads already standing on the compliant track (and moving forces on it) accelerate it.
-/// With rigid contact, the wheelsets on the track move with it, so their mass joins the track's.
-pub fn initial_accelerations(sys: &System, state: &mut State) {
-    let mut mass = sys.track.mass.scaled(sys.config.track.mass);
-    let mut load = vec![0.0; sys.track.dofs()];
-    let rigid = sys.config.contact == ContactModel::Rigid;
-    let mw = sys.config.vehicle.mw;
-    let on_track: Vec<_> = (0..sys.train.axles()).filter_map(|j| sys.track.shape_at(sys.train.axle_position(j, 0.0)).map(|s| (j, s))).collect();
-    for (_, s) in &on_track {
-        s.spread(sys.train.axle_load, &mut load);
-        if rigid {
-            add_point_mass(&mut mass, s, mw);
-        }
-    }
-    for &(d, f) in &sys.config.moving_forces {
-        if let Some(s) = sys.track.shape_at(sys.train.front(0.0) - d) {
-            s.spread(f, &mut load);
-        }
-    }
-    for (i, free) in sys.track.free.iter().enumerate() {
-        if !free {
-            mass.make_identity_row(i);
-        }
-    }
-    let Ok(factor) = BandLdlt::factor(&mass) else { return };
-    factor.solve_in_place(&mut load);
-    state.qdd = load;
-    if rigid {
-        for (j, s) in on_track {
-            let wheel = DOFS * (j / WHEELSETS) + wheelset_dof(j % WHEELSETS);
-            state.xdd[wheel] = s.interpolate(&state.qdd);
-            state.p[j] = -mw * state.xdd[wheel];
+/// Why the machinery of a step length could not be built.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SetupError {
+    /// The track's step matrix lost positive definiteness (data far outside the physical range).
+    TrackNotPositiveDefinite { dof: usize, pivot: f64 },
+    /// The stored band of A⁻¹ would take more memory than the instance may use.
+    InverseTooLarge { width: usize, dofs: usize, bytes: usize, limit: usize },
+    /// A vehicle's step matrix is singular for these data.
+    SingularVehicle,
+}
+
+impl fmt::Display for SetupError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::TrackNotPositiveDefinite { dof, pivot } => write!(f, "track step matrix not positive definite at DOF {dof} (pivot {pivot:e})"),
+            Self::InverseTooLarge { width, dofs, bytes, limit } => write!(
+                f,
+                "the track's influence band of {width} DOFs over {dofs} DOFs needs {} MiB (limit {} MiB for all cached steppers): use fewer elements or a shorter step",
+                bytes >> 20,
+                limit >> 20
+            ),
+            Self::SingularVehicle => write!(f, "a vehicle's step matrix is singular"),
         }
     }
 }
 
-/// mass += m N Nᵀ for a point mass riding at the point of shape N.
-fn add_point_mass(mass: &mut SymBand, s: &super::track::Shape, m: f64) {
-    for a in 0..4 {
-        for b in a..4 {
-            mass.add(s.first_dof + a, s.first_dof + b, m * s.n[a] * s.n[b]);
+/// The machinery of one step length.
+#[derive(Clone, Debug)]
+enum Stepper {
+    Fast(Box<FastStepper>),
+    Reference(Newmark),
+}
+
+impl Stepper {
+    fn inverse_bytes(&self) -> usize {
+        match self {
+            Self::Fast(f) => f.inverse_bytes(),
+            Self::Reference(_) => 0,
         }
     }
+}
+
+/// Steppers by step length: slot 0 keeps the internal dt, the others the latest shortened steps.
+/// Their inverse bands together stay within `settings.max_inverse_bytes`.
+#[derive(Clone, Debug)]
+pub struct Steppers {
+    cache: Vec<(u64, Stepper)>,
+}
+
+impl Steppers {
+    /// The cache with the stepper for dt built (a set-up error is a configuration error). The dt
+    /// stepper may take only its share of the memory, so that the steppers of shortened steps,
+    /// whose bands are narrower (a shorter step makes the track matrix more diagonal), always fit.
+    pub fn new(sys: &System) -> Result<Self, SetupError> {
+        let settings = &sys.config.solver;
+        let share = settings.max_inverse_bytes / settings.stepper_cache;
+        let dt = build(sys, Newmark::new(settings.dt), settings, share)?;
+        let mut cache = Vec::with_capacity(settings.stepper_cache);
+        cache.push((settings.dt.to_bits(), dt));
+        Ok(Self { cache })
+    }
+
+    /// One Newmark step of length h to the contact set's instant.
+    pub fn advance(&mut self, sys: &System, h: f64, contacts: &ContactSet, state: &mut State) -> Result<(), String> {
+        let i = self.index_for(sys, h).map_err(|e| e.to_string())?;
+        match &mut self.cache[i].1 {
+            Stepper::Fast(fast) => fast.advance(sys, contacts, state),
+            Stepper::Reference(nm) => reference::advance(sys, nm, contacts, state),
+        }
+    }
+
+    fn index_for(&mut self, sys: &System, h: f64) -> Result<usize, SetupError> {
+        let key = h.to_bits();
+        if let Some(i) = self.cache.iter().position(|(k, _)| *k == key) {
+            return Ok(i);
+        }
+        let settings = &sys.config.solver;
+        if self.cache.len() == settings.stepper_cache {
+            self.cache.pop();
+        }
+        let used: usize = self.cache.iter().map(|(_, s)| s.inverse_bytes()).sum();
+        let stepper = build(sys, Newmark::new(h), settings, settings.max_inverse_bytes.saturating_sub(used))?;
+        self.cache.push((key, stepper));
+        Ok(self.cache.len() - 1)
+    }
+}
+
+fn build(sys: &System, nm: Newmark, settings: &SolverSettings, max_inverse_bytes: usize) -> Result<Stepper, SetupError> {
+    Ok(match settings.method {
+        SolverKind::Fast => Stepper::Fast(Box::new(FastStepper::new(sys, nm, settings, max_inverse_bytes)?)),
+        SolverKind::Reference => Stepper::Reference(nm),
+    })
 }

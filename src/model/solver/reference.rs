@@ -6,11 +6,14 @@
 //! Unknowns: the track DOFs, then per vehicle either all 10 DOFs (two-way Hertz) or the six
 //! sprung DOFs (rigid: the wheelsets follow the rail, V = N q).
 
-use crate::model::config::ContactModel;
-use crate::model::contact::constraint_force;
+use crate::model::contact::rigid::constraint_force;
+use crate::model::contact::{ContactLaw, ContactSet};
 use crate::model::newmark::Newmark;
-use crate::model::simulation::{State, System};
+use crate::model::rail::{AtWheel, RailMotion};
+use crate::model::state::State;
+use crate::model::system::System;
 use crate::model::track::Shape;
+use crate::model::train::{vehicle_axles, vehicle_dofs, Axle, TrainMotion};
 use crate::model::vehicle::{wheelset_dof, Vector10, DOFS, SPRUNG, WHEELSETS};
 use faer::linalg::solvers::Solve;
 use faer::sparse::{SparseColMat, Triplet};
@@ -33,12 +36,18 @@ impl Assembly {
     }
 }
 
-pub fn advance(sys: &System, nm: &Newmark, state: &mut State) -> Result<(), String> {
-    let t1 = state.time + nm.h;
-    let rigid = sys.config.contact == ContactModel::Rigid;
-    let per_vehicle = if rigid { SPRUNG } else { DOFS };
-    let shapes: Vec<Option<Shape>> = (0..sys.train.axles()).map(|j| sys.track.shape_at(sys.train.axle_position(j, t1))).collect();
-    let asm = assemble(sys, &shapes, per_vehicle, rigid, t1);
+/// Unknowns per vehicle: all ten DOFs with a spring, the six sprung ones when the wheelsets
+/// follow the rail.
+fn unknowns_per_vehicle(law: ContactLaw) -> usize {
+    match law {
+        ContactLaw::TwoWayHertz { .. } => DOFS,
+        ContactLaw::Rigid => SPRUNG,
+    }
+}
+
+pub fn advance(sys: &System, nm: &Newmark, contacts: &ContactSet, state: &mut State) -> Result<(), String> {
+    let per_vehicle = unknowns_per_vehicle(sys.law);
+    let asm = assemble(sys, contacts, per_vehicle);
     // Old state in the unknowns' order.
     let pack = |track: &[f64], veh: &[f64]| -> Vec<f64> {
         let mut u = track.to_vec();
@@ -73,22 +82,20 @@ pub fn advance(sys: &System, nm: &Newmark, state: &mut State) -> Result<(), Stri
     let d: Vec<f64> = (0..asm.n).map(|i| sol[(i, 0)]).collect();
     let (mut x1, mut xd1, mut xdd1) = (vec![0.0; asm.n], vec![0.0; asm.n], vec![0.0; asm.n]);
     nm.correct_all(&x_pred, &v_pred, &d, &mut x1, &mut xd1, &mut xdd1);
-    unpack(sys, state, &shapes, per_vehicle, rigid, [&x1, &xd1, &xdd1]);
+    unpack(sys, contacts, state, per_vehicle, [&x1, &xd1, &xdd1]);
     Ok(())
 }
 
-fn assemble(sys: &System, shapes: &[Option<Shape>], per_vehicle: usize, rigid: bool, t1: f64) -> Assembly {
+fn assemble(sys: &System, contacts: &ContactSet, per_vehicle: usize) -> Assembly {
     let nt = sys.track.dofs();
-    let t = &sys.config.track;
     let n = nt + per_vehicle * sys.train.vehicles;
     let mut asm = Assembly { n, mass: vec![], damping: vec![], stiffness: vec![], load: vec![0.0; n] };
-    // Track: B = m M, C = c M + mu EI Kb, K = EI Kb + k M.
+    let m = &sys.matrices;
     for i in 0..nt {
         for j in i.saturating_sub(3)..(i + 4).min(nt) {
-            let (mij, kij) = (sys.track.mass.get(i, j), sys.track.bending.get(i, j));
-            Assembly::add(&mut asm.mass, i, j, t.mass * mij);
-            Assembly::add(&mut asm.damping, i, j, t.c * mij + t.mu * t.ei * kij);
-            Assembly::add(&mut asm.stiffness, i, j, t.ei * kij + t.k * mij);
+            Assembly::add(&mut asm.mass, i, j, m.inertia.get(i, j));
+            Assembly::add(&mut asm.damping, i, j, m.damping.get(i, j));
+            Assembly::add(&mut asm.stiffness, i, j, m.stiffness.get(i, j));
         }
     }
     let mats = &sys.vehicle;
@@ -101,29 +108,22 @@ fn assemble(sys: &System, shapes: &[Option<Shape>], per_vehicle: usize, rigid: b
                 Assembly::add(&mut asm.stiffness, base + a, base + b, mats.stiffness[(a, b)]);
             }
         }
-        if !rigid {
+        if let ContactLaw::TwoWayHertz { kh } = sys.law {
             for w in 0..WHEELSETS {
-                Assembly::add(&mut asm.stiffness, base + wheelset_dof(w), base + wheelset_dof(w), sys.config.kh);
+                Assembly::add(&mut asm.stiffness, base + wheelset_dof(w), base + wheelset_dof(w), kh);
             }
         }
     }
-    for (j, shape) in shapes.iter().enumerate() {
-        let Some(s) = shape else { continue };
-        for a in 0..4 {
-            asm.load[s.first_dof + a] += sys.train.axle_load * s.n[a];
-        }
-        if rigid {
-            add_rigid_axle(&mut asm, sys, s, nt + per_vehicle * (j / WHEELSETS), j % WHEELSETS);
-        } else {
-            add_hertz_axle(&mut asm, sys.config.kh, s, nt + per_vehicle * (j / WHEELSETS) + wheelset_dof(j % WHEELSETS));
+    for (axle, s) in contacts.on_track() {
+        s.spread(sys.train.axle_load, &mut asm.load);
+        let base = nt + per_vehicle * axle.vehicle;
+        match sys.law {
+            ContactLaw::TwoWayHertz { kh } => add_hertz_axle(&mut asm, kh, &s, base + wheelset_dof(axle.wheelset)),
+            ContactLaw::Rigid => add_rigid_axle(&mut asm, sys, &contacts.motion, &s, base, axle.wheelset),
         }
     }
-    for &(d, f) in &sys.config.moving_forces {
-        if let Some(s) = sys.track.shape_at(sys.train.front(t1) - d) {
-            for a in 0..4 {
-                asm.load[s.first_dof + a] += f * s.n[a];
-            }
-        }
+    for (s, f) in sys.moving_loads(contacts.motion.x_front) {
+        s.spread(f, &mut asm.load);
     }
     asm
 }
@@ -139,10 +139,10 @@ fn add_hertz_axle(asm: &mut Assembly, kh: f64, s: &Shape, wheel: usize) {
     }
 }
 
-/// V = N q, V̇ = N q̇ + v N' q, V̈ = N q̈ + 2 v N' q̇ + v² N'' q substituted into the wheelset
-/// equation, which the track takes (premultiplied by N) as -P; the sprung rows see V, V̇.
-fn add_rigid_axle(asm: &mut Assembly, sys: &System, s: &Shape, base: usize, w: usize) {
-    let v = sys.config.speed;
+/// V = N q, V̇ = N q̇ + v N' q, V̈ = N q̈ + 2 v N' q̇ + (v² N'' + a N') q substituted into the
+/// wheelset equation, which the track takes (premultiplied by N) as -P; the sprung rows see V, V̇.
+fn add_rigid_axle(asm: &mut Assembly, sys: &System, motion: &TrainMotion, s: &Shape, base: usize, w: usize) {
+    let (v, acc) = (motion.speed, motion.acceleration);
     let mats = &sys.vehicle;
     let wd = wheelset_dof(w);
     let (mw, cw, kw) = (mats.mass[(wd, wd)], mats.damping[(wd, wd)], mats.stiffness[(wd, wd)]);
@@ -152,7 +152,7 @@ fn add_rigid_axle(asm: &mut Assembly, sys: &System, s: &Shape, base: usize, w: u
             let cb = s.first_dof + b;
             Assembly::add(&mut asm.mass, ra, cb, na * mw * s.n[b]);
             Assembly::add(&mut asm.damping, ra, cb, na * (2.0 * v * mw * s.dn[b] + cw * s.n[b]));
-            Assembly::add(&mut asm.stiffness, ra, cb, na * (v * v * mw * s.ddn[b] + v * cw * s.dn[b] + kw * s.n[b]));
+            Assembly::add(&mut asm.stiffness, ra, cb, na * (v * v * mw * s.ddn[b] + acc * mw * s.dn[b] + v * cw * s.dn[b] + kw * s.n[b]));
         }
         for r in 0..SPRUNG {
             // track rows: N (C_Vr ṙ + K_Vr r); sprung rows: C_rV V̇ + K_rV V.
@@ -164,42 +164,38 @@ fn add_rigid_axle(asm: &mut Assembly, sys: &System, s: &Shape, base: usize, w: u
     }
 }
 
-fn unpack(sys: &System, state: &mut State, shapes: &[Option<Shape>], per_vehicle: usize, rigid: bool, new: [&Vec<f64>; 3]) {
+fn unpack(sys: &System, contacts: &ContactSet, state: &mut State, per_vehicle: usize, new: [&Vec<f64>; 3]) {
     let nt = sys.track.dofs();
-    let v = sys.config.speed;
     state.q.copy_from_slice(&new[0][..nt]);
     state.qd.copy_from_slice(&new[1][..nt]);
     state.qdd.copy_from_slice(&new[2][..nt]);
     for iv in 0..sys.train.vehicles {
         let src = nt + per_vehicle * iv;
-        let dst = DOFS * iv;
+        let dst = vehicle_dofs(iv).start;
         for (target, from) in [(&mut state.x, new[0]), (&mut state.xd, new[1]), (&mut state.xdd, new[2])] {
             target[dst..dst + per_vehicle].copy_from_slice(&from[src..src + per_vehicle]);
         }
-        for w in 0..WHEELSETS {
-            let j = WHEELSETS * iv + w;
-            let k = dst + wheelset_dof(w);
-            if rigid {
-                let (x, xd, xdd) = match shapes[j] {
-                    Some(s) => (
-                        s.interpolate(&state.q),
-                        s.interpolate(&state.qd) + v * s.slope(&state.q),
-                        s.interpolate(&state.qdd) + 2.0 * v * s.slope(&state.qd) + v * v * s.curvature(&state.q),
-                    ),
-                    None => (0.0, 0.0, 0.0),
-                };
-                state.x[k] = x;
-                state.xd[k] = xd;
-                state.xdd[k] = xdd;
-            } else {
-                let rail = shapes[j].map_or(0.0, |s| s.interpolate(&state.q));
-                state.p[j] = sys.config.kh * (state.x[k] - rail);
+        match sys.law {
+            ContactLaw::TwoWayHertz { kh } => {
+                for j in vehicle_axles(iv) {
+                    let rail = contacts.axles[j].shape.map_or(0.0, |s| s.interpolate(&state.q));
+                    state.p[j] = kh * (state.x[Axle::new(j).dof()] - rail);
+                }
+            }
+            ContactLaw::Rigid => {
+                for j in vehicle_axles(iv) {
+                    let rail = contacts.axles[j].shape.map_or(RailMotion::default(), |s| rail_under(&s, state, &contacts.motion));
+                    let k = Axle::new(j).dof();
+                    (state.x[k], state.xd[k], state.xdd[k]) = (rail.w, rail.w_t, rail.w_tt);
+                }
+                let slice = |v: &Vec<f64>| Vector10::from_column_slice(&v[vehicle_dofs(iv)]);
+                let p = constraint_force(&sys.vehicle, &slice(&state.x), &slice(&state.xd), &slice(&state.xdd));
+                state.p[vehicle_axles(iv)].copy_from_slice(p.as_slice());
             }
         }
-        if rigid {
-            let slice = |v: &Vec<f64>| Vector10::from_column_slice(&v[dst..dst + DOFS]);
-            let p = constraint_force(&sys.vehicle, &slice(&state.x), &slice(&state.xd), &slice(&state.xdd));
-            state.p[WHEELSETS * iv..WHEELSETS * (iv + 1)].copy_from_slice(p.as_slice());
-        }
     }
+}
+
+fn rail_under(s: &Shape, state: &State, motion: &TrainMotion) -> RailMotion {
+    RailMotion::of(AtWheel::sample(s, &state.q), AtWheel::sample(s, &state.qd), AtWheel::sample(s, &state.qdd), motion)
 }

@@ -7,7 +7,7 @@
 
 /// Workspace for systems up to `capacity` unknowns (row-major storage).
 #[derive(Clone, Debug)]
-pub struct DenseLu {
+pub struct BandedLu {
     capacity: usize,
     n: usize,
     /// Lower and upper bandwidth of the last factored matrix (upper grows by kl with pivoting).
@@ -23,7 +23,7 @@ pub struct Singular {
     pub column: usize,
 }
 
-impl DenseLu {
+impl BandedLu {
     pub fn with_capacity(capacity: usize) -> Self {
         Self { capacity, n: 0, lower: 0, upper: 0, a: vec![0.0; capacity * capacity], pivots: vec![0; capacity] }
     }
@@ -101,7 +101,7 @@ mod tests {
     fn solve(m: &[Vec<f64>], x: &[f64], kl: usize, ku: usize) -> Vec<f64> {
         let n = x.len();
         let mut b: Vec<f64> = m.iter().map(|r| r.iter().zip(x).map(|(a, b)| a * b).sum()).collect();
-        let mut lu = DenseLu::with_capacity(n + 1);
+        let mut lu = BandedLu::with_capacity(n + 1);
         lu.reset(n);
         for i in 0..n {
             for j in 0..n {

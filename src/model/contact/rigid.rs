@@ -1,0 +1,101 @@
+//! The rigid moving constraint in a Newmark step: V = W under every wheel (V = 0 on rigid ground),
+//! with V̇ = W_t and V̈ = W_tt from [`crate::model::rail`]. The bogies and body are eliminated;
+//! P is the constraint force, recovered from the wheelset equation.
+
+use super::{Matrix4, RailUnderWheels, SingularVehicle, Vector4, VehiclePrediction, VehicleStep};
+use crate::model::newmark::Newmark;
+use crate::model::rail::RailMotion;
+use crate::model::train::TrainMotion;
+use crate::model::vehicle::{VehicleMatrices, Vector10, DOFS, SPRUNG, WHEELSETS};
+use nalgebra::{SMatrix, SVector};
+
+type Matrix6 = SMatrix<f64, SPRUNG, SPRUNG>;
+type Vector6 = SVector<f64, SPRUNG>;
+type Matrix6x4 = SMatrix<f64, SPRUNG, WHEELSETS>;
+type Matrix4x6 = SMatrix<f64, WHEELSETS, SPRUNG>;
+
+#[derive(Clone, Debug)]
+pub struct RigidCoupling {
+    mw: f64,
+    mats: VehicleMatrices,
+    /// A_rr⁻¹ of the sprung part (body and bogies), A_rr = K_rr + a0 M_rr + a1 C_rr.
+    a_rr_inv: Matrix6,
+    c_rv: Matrix6x4,
+    k_rv: Matrix6x4,
+    c_vr: Matrix4x6,
+    k_vr: Matrix4x6,
+    /// H = a1 C_Vr + K_Vr: how the sprung part loads the wheelsets.
+    h_vr: Matrix4x6,
+    /// The wheelsets' damping and stiffness with the sprung part eliminated.
+    d_v: Matrix4,
+    d_k: Matrix4,
+}
+
+impl RigidCoupling {
+    pub fn new(mats: &VehicleMatrices, nm: &Newmark) -> Result<Self, SingularVehicle> {
+        let sprung = |m: &SMatrix<f64, DOFS, DOFS>| m.fixed_view::<SPRUNG, SPRUNG>(0, 0).into_owned();
+        let to_wheels = |m: &SMatrix<f64, DOFS, DOFS>| m.fixed_view::<SPRUNG, WHEELSETS>(0, SPRUNG).into_owned();
+        let from_wheels = |m: &SMatrix<f64, DOFS, DOFS>| m.fixed_view::<WHEELSETS, SPRUNG>(SPRUNG, 0).into_owned();
+        let wheels = |m: &SMatrix<f64, DOFS, DOFS>| m.fixed_view::<WHEELSETS, WHEELSETS>(SPRUNG, SPRUNG).into_owned();
+        let (m, c, k) = (&mats.mass, &mats.damping, &mats.stiffness);
+        let a_rr = sprung(k) + nm.a0 * sprung(m) + nm.a1 * sprung(c);
+        let a_rr_inv = a_rr.try_inverse().ok_or(SingularVehicle)?;
+        let (c_rv, k_rv, c_vr, k_vr) = (to_wheels(c), to_wheels(k), from_wheels(c), from_wheels(k));
+        let h_vr = nm.a1 * c_vr + k_vr;
+        let d_v = wheels(c) - h_vr * a_rr_inv * c_rv;
+        let d_k = wheels(k) - h_vr * a_rr_inv * k_rv;
+        let mw = mats.mass[(SPRUNG, SPRUNG)];
+        Ok(Self { mw, mats: mats.clone(), a_rr_inv, c_rv, k_rv, c_vr, k_vr, h_vr, d_v, d_k })
+    }
+
+    /// The wheelset equation with V = N q: its inertia (Mw V̈), damping and stiffness, written in
+    /// the increment d of the track and its x-derivatives (see [`RailMotion::of_increment`]).
+    pub fn blocks(&self, nm: &Newmark, motion: &TrainMotion) -> [Matrix4; 3] {
+        let (v, a, mw) = (motion.speed, motion.acceleration, self.mw);
+        let id = Matrix4::identity();
+        [
+            nm.a0 * mw * id + nm.a1 * self.d_v + self.d_k,
+            2.0 * v * nm.a1 * mw * id + v * self.d_v + a * mw * id,
+            v * v * mw * id,
+        ]
+    }
+
+    /// The sprung part's increment with the wheelsets held at rest, A_rr⁻¹ (-C_rr ṙ* - K_rr r*),
+    /// and what the sprung part then pushes on the wheelsets.
+    pub fn predict(&self, x: Vector10, v: Vector10, rail: &RailUnderWheels) -> VehiclePrediction {
+        let (r, r_t) = (x.fixed_rows::<SPRUNG>(0), v.fixed_rows::<SPRUNG>(0));
+        let c = self.mats.damping.fixed_view::<SPRUNG, SPRUNG>(0, 0);
+        let k = self.mats.stiffness.fixed_view::<SPRUNG, SPRUNG>(0, 0);
+        let free_r: Vector6 = self.a_rr_inv * (-(c * r_t) - k * r);
+        let sprung_push = self.c_vr * r_t + self.k_vr * r + self.h_vr * free_r;
+        let p_known = -(self.mw * rail.w_tt() + self.d_v * rail.w_t() + self.d_k * rail.w()) - sprung_push;
+        let mut free = Vector10::zeros();
+        free.fixed_rows_mut::<SPRUNG>(0).copy_from(&free_r);
+        VehiclePrediction { x, v, free, p_known }
+    }
+
+    pub fn recover(&self, nm: &Newmark, motion: &TrainMotion, pred: &VehiclePrediction, rail: &RailUnderWheels) -> VehicleStep {
+        let mut wheel = [Vector4::zeros(); 3];
+        for j in 0..WHEELSETS {
+            if rail.on_track[j] {
+                let full = rail.predicted[j].plus(RailMotion::of_increment(rail.increment[j], nm.a0, nm.a1, motion));
+                (wheel[0][j], wheel[1][j], wheel[2][j]) = (full.w, full.w_t, full.w_tt);
+            }
+        }
+        let [vw, vw_t, vw_tt] = wheel;
+        let dr = pred.free.fixed_rows::<SPRUNG>(0) - self.a_rr_inv * (self.c_rv * vw_t + self.k_rv * vw);
+        let r = pred.x.fixed_rows::<SPRUNG>(0) + dr;
+        let r_t = pred.v.fixed_rows::<SPRUNG>(0) + nm.a1 * dr;
+        let r_tt = nm.a0 * dr;
+        let stack = |r: Vector6, w: Vector4| Vector10::from_iterator(r.iter().chain(w.iter()).copied());
+        let (x, xd, xdd) = (stack(r, vw), stack(r_t, vw_t), stack(r_tt, vw_tt));
+        VehicleStep { x, xd, xdd, p: constraint_force(&self.mats, &x, &xd, &xdd) }
+    }
+}
+
+/// The rail's dynamic push on the wheels when they are held to it: from the wheelset rows of
+/// M ẍ + C ẋ + K x = -E P.
+pub fn constraint_force(mats: &VehicleMatrices, x: &Vector10, xd: &Vector10, xdd: &Vector10) -> Vector4 {
+    let residual = mats.mass * xdd + mats.damping * xd + mats.stiffness * x;
+    -residual.fixed_rows::<WHEELSETS>(SPRUNG).into_owned()
+}

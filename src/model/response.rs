@@ -1,0 +1,121 @@
+//! The responses a user reads from a state: the rail at any point, each body, bogie and wheelset,
+//! and the total energy (a conserved quantity for the oracles).
+
+use super::state::State;
+use super::system::System;
+use super::train::{vehicle_dof, Axle};
+use super::vehicle::{self, BOGIE, BODY_PHI, BODY_Z, WHEELSETS};
+
+/// Rail deflection and its time derivatives at one position (positive down).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TrackPoint {
+    pub w: f64,
+    pub v: f64,
+    pub a: f64,
+}
+
+/// Bounce z (m, down) and pitch phi (rad, nose down) of a body or bogie, with rates.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BodyResponse {
+    pub z: f64,
+    pub z_t: f64,
+    pub z_tt: f64,
+    pub phi: f64,
+    pub phi_t: f64,
+    pub phi_tt: f64,
+}
+
+/// One wheelset: displacement V (down), its rates, the dynamic contact force P,
+/// the total reaction R = Q + P on the rail and whether the wheel is on the rail.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct WheelsetResponse {
+    pub z: f64,
+    pub z_t: f64,
+    pub z_tt: f64,
+    pub p: f64,
+    pub r: f64,
+    pub in_contact: bool,
+    /// Position s_j of the axle along the track, m.
+    pub position: f64,
+}
+
+/// All responses of one vehicle.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct VehicleResponse {
+    pub body: BodyResponse,
+    pub bogies: [BodyResponse; 2],
+    pub wheelsets: [WheelsetResponse; WHEELSETS],
+}
+
+/// Track response at any x in [0, L] (Hermite interpolation); zero outside.
+pub fn track_point(sys: &System, s: &State, x: f64) -> TrackPoint {
+    match sys.track.shape_at(x) {
+        Some(n) => TrackPoint { w: n.interpolate(&s.q), v: n.interpolate(&s.qd), a: n.interpolate(&s.qdd) },
+        None => TrackPoint::default(),
+    }
+}
+
+/// Body of vehicle i; zero for a vehicle that does not exist.
+pub fn body(sys: &System, s: &State, i: usize) -> BodyResponse {
+    rigid_body(sys, s, i, BODY_Z, BODY_PHI)
+}
+
+/// Bogie k (0 = front) of vehicle i; zero for a vehicle that does not exist.
+pub fn bogie(sys: &System, s: &State, i: usize, k: usize) -> BodyResponse {
+    rigid_body(sys, s, i, BOGIE[k].0, BOGIE[k].1)
+}
+
+/// Wheelset j (0 = front) of vehicle i; zero (and not in contact) for a vehicle that does not exist.
+pub fn wheelset(sys: &System, s: &State, i: usize, j: usize) -> WheelsetResponse {
+    if i >= sys.train.vehicles {
+        return WheelsetResponse::default();
+    }
+    let axle = Axle::of(i, j);
+    let (z, z_t, z_tt) = dof(s, axle.dof());
+    let p = s.p[axle.index];
+    let position = sys.train.axle_position(axle.index, s.motion.x_front);
+    WheelsetResponse { z, z_t, z_tt, p, r: sys.train.axle_load + p, in_contact: s.in_contact[axle.index], position }
+}
+
+pub fn vehicle(sys: &System, s: &State, i: usize) -> VehicleResponse {
+    VehicleResponse {
+        body: body(sys, s, i),
+        bogies: [bogie(sys, s, i, 0), bogie(sys, s, i, 1)],
+        wheelsets: std::array::from_fn(|j| wheelset(sys, s, i, j)),
+    }
+}
+
+fn rigid_body(sys: &System, s: &State, i: usize, z: usize, phi: usize) -> BodyResponse {
+    if i >= sys.train.vehicles {
+        return BodyResponse::default();
+    }
+    let ((z, z_t, z_tt), (phi, phi_t, phi_tt)) = (dof(s, vehicle_dof(i, z)), dof(s, vehicle_dof(i, phi)));
+    BodyResponse { z, z_t, z_tt, phi, phi_t, phi_tt }
+}
+
+fn dof(s: &State, k: usize) -> (f64, f64, f64) {
+    (s.x[k], s.xd[k], s.xdd[k])
+}
+
+/// Total mechanical energy: kinetic + elastic (beam, foundation, suspension, contact springs)
+/// minus the potential of the constant loads (axle loads Q and moving forces) on the track.
+/// Conserved by the undamped, standing system.
+pub fn energy(sys: &System, s: &State) -> f64 {
+    let track = sys.matrices.energy(&s.q, &s.qd);
+    let mut vehicles = 0.0;
+    for i in 0..sys.train.vehicles {
+        let range = super::train::vehicle_dofs(i);
+        let x = vehicle::Vector10::from_column_slice(&s.x[range.clone()]);
+        let xd = vehicle::Vector10::from_column_slice(&s.xd[range]);
+        vehicles += 0.5 * xd.dot(&(sys.vehicle.mass * xd)) + 0.5 * x.dot(&(sys.vehicle.stiffness * x));
+    }
+    let mut loads = 0.0;
+    for j in 0..sys.train.axles() {
+        let w = track_point(sys, s, sys.train.axle_position(j, s.motion.x_front)).w;
+        loads += sys.law.energy(s.x[Axle::new(j).dof()], w) - sys.train.axle_load * w;
+    }
+    for (shape, f) in sys.moving_loads(s.motion.x_front) {
+        loads -= f * shape.interpolate(&s.q);
+    }
+    track + vehicles + loads
+}

@@ -1,0 +1,138 @@
+//! The solver settings: every knob of the time stepping in one struct, each with its default.
+//!
+//! The FMU exposes `dt` (`solver.dt`) and `method` (`solver.method`); the other fields keep their
+//! defaults there and exist so that no limit or tolerance is a loose constant in a solver file.
+
+use super::validation::{number, positive, reject, ConfigError};
+use serde::{Deserialize, Serialize};
+
+/// Which linear solver advances the Newmark step. Both give the same trajectory;
+/// `Reference` assembles and factors the whole system every step (for tests and benchmarks).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum SolverKind {
+    Fast,
+    Reference,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SolverSettings {
+    /// Internal Newmark step, s. Default 1e-4 (model.md section 5).
+    pub dt: f64,
+    /// Default `Fast`.
+    pub method: SolverKind,
+    /// Entries of the inverse track matrix below this fraction of its largest entry are dropped
+    /// from its stored band. Default 1e-17: below round-off of the step's solution.
+    pub inverse_tolerance: f64,
+    /// Memory the stored bands of the inverse track matrix may take, summed over every stepper an
+    /// instance caches, bytes. Default 256 MiB: a mesh too fine for its step is refused rather
+    /// than take the host's memory.
+    pub max_inverse_bytes: usize,
+    /// A communication step within this fraction of dt of a whole number of internal steps is that
+    /// whole number (no sliver step), and a shortened last step is rounded to this fraction of dt,
+    /// so that the last bits of a host's h = (k+1)H - kH do not ask for a new stepper every call.
+    /// Default 2^-30 (about 1e-9).
+    pub step_resolution: f64,
+    /// Steppers (factorization and inverse band for one step length) an instance keeps: one for
+    /// dt and one for the most recent shortened last step. Default 2.
+    pub stepper_cache: usize,
+    /// Internal steps one call may take; a longer communication step is refused before any work.
+    /// Default 1e6 (100 s of simulated time at the default dt).
+    pub max_substeps_per_call: u64,
+    /// Iterations of the contact-state solution within one step (one-way and nonlinear laws).
+    /// Default 30.
+    pub contact_iterations: usize,
+    /// Convergence of that iteration: change of a contact force, relative to the axle load.
+    /// Default 1e-10.
+    pub contact_tolerance: f64,
+}
+
+impl Default for SolverSettings {
+    fn default() -> Self {
+        Self {
+            dt: 1e-4,
+            method: SolverKind::Fast,
+            inverse_tolerance: 1e-17,
+            max_inverse_bytes: 256 << 20,
+            step_resolution: 1.0 / (1u64 << 30) as f64,
+            stepper_cache: 2,
+            max_substeps_per_call: 1_000_000,
+            contact_iterations: 30,
+            contact_tolerance: 1e-10,
+        }
+    }
+}
+
+/// How a communication step of length h is taken: `whole` steps of dt, then one shortened step
+/// of `rest` (zero if none).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepPlan {
+    pub whole: u64,
+    pub rest: f64,
+}
+
+/// Longest internal step, s: the vehicles' and track's dynamics need far shorter ones.
+pub const MAX_DT: f64 = 0.1;
+
+impl SolverSettings {
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        positive("solver.dt", self.dt)?;
+        if self.dt > MAX_DT {
+            return Err(reject("solver.dt", number(self.dt), &format!("at most {MAX_DT} s")));
+        }
+        positive("solver.inverse_tolerance", self.inverse_tolerance)?;
+        positive("solver.step_resolution", self.step_resolution)?;
+        if self.step_resolution > 1e-3 {
+            return Err(reject("solver.step_resolution", number(self.step_resolution), "at most 1e-3"));
+        }
+        positive("solver.contact_tolerance", self.contact_tolerance)?;
+        for (field, count) in [
+            ("solver.max_inverse_bytes", self.max_inverse_bytes as u64),
+            ("solver.stepper_cache", self.stepper_cache as u64),
+            ("solver.max_substeps_per_call", self.max_substeps_per_call),
+            ("solver.contact_iterations", self.contact_iterations as u64),
+        ] {
+            if count == 0 {
+                return Err(reject(field, 0, "at least 1"));
+            }
+        }
+        Ok(())
+    }
+
+    /// Splits h > 0 into whole internal steps and a shortened last one, the rest rounded to
+    /// `step_resolution` of dt (so a repeated h reuses one stepper whatever its last bits).
+    pub fn plan(&self, h: f64) -> StepPlan {
+        let ratio = h / self.dt;
+        let nearest = ratio.round();
+        let whole = if (ratio - nearest).abs() < self.step_resolution { nearest } else { ratio.floor() };
+        let fraction = ((ratio - whole) / self.step_resolution).round() * self.step_resolution;
+        StepPlan { whole: whole as u64, rest: fraction * self.dt }
+    }
+
+    /// Internal steps a communication step of h needs (saturating: h / dt may exceed u64).
+    pub fn substeps(&self, h: f64) -> f64 {
+        (h / self.dt).ceil()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_step_near_a_multiple_of_dt_takes_only_whole_steps() {
+        let s = SolverSettings::default();
+        assert_eq!(s.plan(1e-3), StepPlan { whole: 10, rest: 0.0 });
+        assert_eq!(s.plan(1e-3 * (1.0 + 1e-12)), StepPlan { whole: 10, rest: 0.0 });
+        assert_eq!(s.plan(1e-4), StepPlan { whole: 1, rest: 0.0 });
+    }
+
+    #[test]
+    fn the_rest_of_a_step_ignores_the_last_bits_of_h() {
+        let s = SolverSettings::default();
+        // fmpy's h = (k+1) H - k H for H = 1.5e-4: the last bits differ from step to step.
+        let rests: Vec<f64> = (0..1000).map(|k| s.plan((k + 1) as f64 * 1.5e-4 - k as f64 * 1.5e-4).rest).collect();
+        assert!(rests.iter().all(|r| r.to_bits() == rests[0].to_bits()), "one rest for every h");
+        assert!((rests[0] - 0.5e-4).abs() < 1e-9 * 1e-4, "rest {} is half of dt", rests[0]);
+        assert_eq!(s.plan(1.5e-4).whole, 1);
+    }
+}

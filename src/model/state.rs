@@ -1,0 +1,210 @@
+//! Everything that evolves: the track and vehicle vectors, the contact forces and states, the
+//! train's motion, and time as a count of internal steps. A `State` and the [`System`] it was
+//! built for determine the whole future of a simulation; the FMU saves and restores exactly this.
+
+use super::banded::{BandLdlt, SymBand};
+use super::contact::ContactSet;
+use super::system::System;
+use super::track::Shape;
+use super::train::{Axle, TrainMotion};
+use super::vehicle::DOFS;
+use serde::{Deserialize, Serialize};
+
+/// Time as t = origin + steps dt: whole internal steps are counted, not summed, so a run lands on
+/// the same instants however a host slices it into communication steps that are multiples of dt.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Clock {
+    /// The start, or the end of the latest shortened step (a point off the dt grid), s.
+    #[serde(with = "super::serde_bits")]
+    pub origin: f64,
+    /// Whole internal steps since `origin`.
+    pub steps: u64,
+}
+
+impl Clock {
+    pub fn time(&self, dt: f64) -> f64 {
+        self.origin + self.steps as f64 * dt
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct State {
+    pub clock: Clock,
+    pub motion: TrainMotion,
+    /// Track DOFs q, q̇, q̈ (2 per node).
+    #[serde(with = "super::serde_bits::vec")]
+    pub q: Vec<f64>,
+    #[serde(with = "super::serde_bits::vec")]
+    pub qd: Vec<f64>,
+    #[serde(with = "super::serde_bits::vec")]
+    pub qdd: Vec<f64>,
+    /// Vehicle DOFs x, ẋ, ẍ (10 per vehicle).
+    #[serde(with = "super::serde_bits::vec")]
+    pub x: Vec<f64>,
+    #[serde(with = "super::serde_bits::vec")]
+    pub xd: Vec<f64>,
+    #[serde(with = "super::serde_bits::vec")]
+    pub xdd: Vec<f64>,
+    /// Dynamic contact force P per axle.
+    #[serde(with = "super::serde_bits::vec")]
+    pub p: Vec<f64>,
+    /// Whether each axle's wheel is on the rail.
+    pub in_contact: Vec<bool>,
+}
+
+impl State {
+    /// Everything at rest: the vehicles in static equilibrium on rigid track, the track undeformed,
+    /// the train front at x0 with the initial speed. The initial accelerations follow from the
+    /// equations at t = 0 ([`initial_accelerations`]).
+    pub fn at_rest(sys: &System, contacts: &mut ContactSet) -> Self {
+        let n = sys.track.dofs();
+        let nx = DOFS * sys.train.vehicles;
+        let motion = TrainMotion { x_front: sys.config.x0, speed: sys.config.speed, acceleration: 0.0 };
+        contacts.update(&sys.track, &sys.train, &motion);
+        let mut state = State {
+            clock: Clock::default(),
+            motion,
+            q: vec![0.0; n],
+            qd: vec![0.0; n],
+            qdd: vec![0.0; n],
+            x: vec![0.0; nx],
+            xd: vec![0.0; nx],
+            xdd: vec![0.0; nx],
+            p: vec![0.0; sys.train.axles()],
+            in_contact: contacts.axles.iter().map(|a| a.in_contact).collect(),
+        };
+        initial_accelerations(sys, contacts, &mut state);
+        state
+    }
+
+    /// Whether this state fits the system (every vector of the right length).
+    pub fn fits(&self, sys: &System) -> Result<(), String> {
+        let (nq, nx, np) = (sys.track.dofs(), DOFS * sys.train.vehicles, sys.train.axles());
+        let ok = [&self.q, &self.qd, &self.qdd].iter().all(|v| v.len() == nq)
+            && [&self.x, &self.xd, &self.xdd].iter().all(|v| v.len() == nx)
+            && self.p.len() == np
+            && self.in_contact.len() == np;
+        if ok {
+            Ok(())
+        } else {
+            Err(format!("state does not fit this configuration: expected {nq} track, {nx} vehicle and {np} axle values"))
+        }
+    }
+
+    /// No NaN or infinity anywhere (finite values whose sum overflows are far outside any
+    /// physical state, and count as non-finite too).
+    pub fn is_finite(&self) -> bool {
+        let scalars = [self.clock.origin, self.motion.x_front, self.motion.speed, self.motion.acceleration];
+        scalars.iter().all(|x| x.is_finite()) && [&self.q, &self.qd, &self.qdd, &self.x, &self.xd, &self.xdd, &self.p].iter().all(|v| sum_is_finite(v))
+    }
+
+    /// Copies `other` into this state without allocating (both fit the same system).
+    pub fn copy_from(&mut self, other: &State) {
+        self.clock = other.clock;
+        self.motion = other.motion;
+        for (to, from) in [
+            (&mut self.q, &other.q),
+            (&mut self.qd, &other.qd),
+            (&mut self.qdd, &other.qdd),
+            (&mut self.x, &other.x),
+            (&mut self.xd, &other.xd),
+            (&mut self.xdd, &other.xdd),
+            (&mut self.p, &other.p),
+        ] {
+            to.copy_from_slice(from);
+        }
+        self.in_contact.copy_from_slice(&other.in_contact);
+    }
+}
+
+/// Accelerations at t = 0 from the equations of motion with the state at rest: only static loads
+/// already standing on the compliant track (and moving forces on it) accelerate it. A law that
+/// holds the wheelsets to the rail puts their mass on the track, and their acceleration is the
+/// rail's; the constraint force then is -Mw V̈.
+fn initial_accelerations(sys: &System, contacts: &ContactSet, state: &mut State) {
+    let mut mass = sys.matrices.inertia.clone();
+    let mut load = vec![0.0; sys.track.dofs()];
+    let carried = sys.law.mass_on_rail(sys.config.vehicle.mw);
+    for (_, s) in contacts.on_track() {
+        s.spread(sys.train.axle_load, &mut load);
+        add_point_mass(&mut mass, &s, carried);
+    }
+    for (s, f) in sys.moving_loads(state.motion.x_front) {
+        s.spread(f, &mut load);
+    }
+    for (i, free) in sys.track.free.iter().enumerate() {
+        if !free {
+            mass.make_identity_row(i);
+        }
+    }
+    let Ok(factor) = BandLdlt::factor(&mass) else { return };
+    factor.solve_in_place(&mut load);
+    state.qdd = load;
+    if carried > 0.0 {
+        for (axle, s) in contacts.on_track() {
+            wheel_follows_rail(state, axle, &s, carried);
+        }
+    }
+}
+
+fn wheel_follows_rail(state: &mut State, axle: Axle, s: &Shape, mass: f64) {
+    let wheel = axle.dof();
+    state.xdd[wheel] = s.interpolate(&state.qdd);
+    state.p[axle.index] = -mass * state.xdd[wheel];
+}
+
+/// mass += m N Nᵀ for a point mass riding at the point of shape N.
+fn add_point_mass(mass: &mut SymBand, s: &Shape, m: f64) {
+    if m == 0.0 {
+        return;
+    }
+    for a in 0..4 {
+        for b in a..4 {
+            mass.add(s.first_dof + a, s.first_dof + b, m * s.n[a] * s.n[b]);
+        }
+    }
+}
+
+/// Four running sums, so that the additions do not wait on each other.
+fn sum_is_finite(v: &[f64]) -> bool {
+    let mut acc = [0.0; 4];
+    let chunks = v.chunks_exact(4);
+    let tail: f64 = chunks.remainder().iter().sum();
+    for c in chunks {
+        for k in 0..4 {
+            acc[k] += c[k];
+        }
+    }
+    (acc[0] + acc[1] + acc[2] + acc[3] + tail).is_finite()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_state_with_nan_and_infinity_serializes_and_reads_back_bit_for_bit() {
+        let s = State {
+            clock: Clock { origin: 0.5, steps: 7 },
+            motion: TrainMotion { x_front: 1.0, speed: f64::NAN, acceleration: 0.0 },
+            q: vec![f64::NAN, f64::INFINITY, -0.0, 1e-310],
+            qd: vec![],
+            qdd: vec![],
+            x: vec![f64::NEG_INFINITY],
+            xd: vec![],
+            xdd: vec![],
+            p: vec![3.5],
+            in_contact: vec![true],
+        };
+        let back: State = serde_json::from_slice(&serde_json::to_vec(&s).unwrap()).unwrap();
+        assert_eq!(back.q.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), s.q.iter().map(|x| x.to_bits()).collect::<Vec<_>>());
+        assert!(back.motion.speed.is_nan() && back.x[0] == f64::NEG_INFINITY && back.clock == s.clock);
+        assert!(!back.is_finite());
+    }
+
+    #[test]
+    fn time_counts_steps_instead_of_summing_them() {
+        let c = Clock { origin: 0.0, steps: 30_000 };
+        assert_eq!(c.time(1e-4), 30_000.0 * 1e-4);
+    }
+}

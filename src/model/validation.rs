@@ -1,0 +1,70 @@
+//! A rejected input names its field (the FMU variable name), its value and what was expected.
+//! The checks every part of the configuration shares live here.
+
+use std::fmt;
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConfigError {
+    pub field: String,
+    pub value: String,
+    pub expected: String,
+}
+
+impl fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "invalid {} = {}: expected {}", self.field, self.value, self.expected)
+    }
+}
+
+impl std::error::Error for ConfigError {}
+
+pub fn reject(field: &str, value: impl fmt::Display, expected: &str) -> ConfigError {
+    ConfigError { field: field.into(), value: value.to_string(), expected: expected.into() }
+}
+
+/// A number as a reader wants it in a message: plain in the usual range, in exponent form
+/// beyond it (1e308 is not printed as 309 digits).
+pub fn number(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() || (1e-4..1e15).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
+pub fn positive(field: &str, x: f64) -> Result<(), ConfigError> {
+    if x.is_finite() && x > 0.0 {
+        Ok(())
+    } else {
+        Err(reject(field, number(x), "a finite number > 0"))
+    }
+}
+
+pub fn non_negative(field: &str, x: f64) -> Result<(), ConfigError> {
+    if x.is_finite() && x >= 0.0 {
+        Ok(())
+    } else {
+        Err(reject(field, number(x), "a finite number >= 0"))
+    }
+}
+
+pub fn finite(field: &str, x: f64) -> Result<(), ConfigError> {
+    if x.is_finite() {
+        Ok(())
+    } else {
+        Err(reject(field, number(x), "a finite number"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn huge_and_tiny_numbers_are_printed_in_exponent_form() {
+        assert_eq!(number(1e308), "1e308");
+        assert_eq!(number(2.5e-7), "2.5e-7");
+        assert_eq!(number(30.0), "30");
+        assert_eq!(number(f64::NAN), "NaN");
+    }
+}
