@@ -72,7 +72,7 @@ mod tests {
         let q = AtWheel { value: sn * c, slope: k * cs * c, curvature: -k * k * sn * c };
         let qd = AtWheel { value: -om * sn * sw, slope: -om * k * cs * sw, curvature: om * k * k * sn * sw };
         let qdd = AtWheel { value: -om * om * sn * c, slope: 0.0, curvature: 0.0 };
-        let r = RailMotion::of(q, qd, qdd, &TrainMotion { x_front: 0.0, speed: sv, acceleration: a });
+        let r = RailMotion::of(q, qd, qdd, &TrainMotion { acceleration: a, ..TrainMotion::start(0.0, sv) });
         let w_t = k * sv * cs * c - om * sn * sw;
         let w_tt = -k * k * sv * sv * sn * c + k * a * cs * c - 2.0 * k * sv * om * cs * sw - om * om * sn * c;
         assert!((r.w - sn * c).abs() < 1e-15);

@@ -59,7 +59,7 @@ impl State {
     pub fn at_rest(sys: &System, contacts: &mut ContactSet) -> Self {
         let n = sys.track.dofs();
         let nx = DOFS * sys.train.vehicles;
-        let motion = TrainMotion { x_front: sys.config.x0, speed: sys.config.speed, acceleration: 0.0 };
+        let motion = TrainMotion::start(sys.config.x0, sys.config.speed);
         contacts.update(&sys.track, &sys.train, &motion);
         let mut state = State {
             clock: Clock::default(),
@@ -94,7 +94,8 @@ impl State {
     /// No NaN or infinity anywhere (finite values whose sum overflows are far outside any
     /// physical state, and count as non-finite too).
     pub fn is_finite(&self) -> bool {
-        let scalars = [self.clock.origin, self.motion.x_front, self.motion.speed, self.motion.acceleration];
+        let m = &self.motion;
+        let scalars = [self.clock.origin, m.x_front, m.x_carry, m.speed, m.acceleration];
         scalars.iter().all(|x| x.is_finite()) && [&self.q, &self.qd, &self.qdd, &self.x, &self.xd, &self.xdd, &self.p].iter().all(|v| sum_is_finite(v))
     }
 
@@ -186,7 +187,7 @@ mod tests {
     fn a_state_with_nan_and_infinity_serializes_and_reads_back_bit_for_bit() {
         let s = State {
             clock: Clock { origin: 0.5, steps: 7 },
-            motion: TrainMotion { x_front: 1.0, speed: f64::NAN, acceleration: 0.0 },
+            motion: TrainMotion { speed: f64::NAN, ..TrainMotion::start(1.0, 0.0) },
             q: vec![f64::NAN, f64::INFINITY, -0.0, 1e-310],
             qd: vec![],
             qdd: vec![],

@@ -42,6 +42,9 @@ fn dot4(a: &[f64; 4], b: &[f64]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]
 }
 
+/// Positions within this fraction of an element short of a node count as on the node.
+const NODE_SNAP: f64 = 1e-9;
+
 #[derive(Clone, Debug)]
 pub struct Track {
     pub length: f64,
@@ -96,7 +99,9 @@ impl Track {
             return None;
         }
         let h = self.element_length;
-        let e = ((x / h).floor() as usize).min(self.elements - 1);
+        // A wheel whose position lands on a node up to round-off is on that node: N'' jumps
+        // there, and the element must not depend on the last bits of a summed position.
+        let e = ((x / h + NODE_SNAP).floor() as usize).min(self.elements - 1);
         let xi = ((x - e as f64 * h) / h).clamp(0.0, 1.0);
         let mut s = hermite(xi, h);
         s.first_dof = 2 * e;
@@ -222,6 +227,8 @@ mod tests {
         assert_eq!(track.shape_at(4.0).unwrap().first_dof, 4, "a node belongs to the element on its right");
         assert_eq!(track.shape_at(10.0).unwrap().first_dof, 8, "x = L belongs to the last element");
         assert!(track.shape_at(10.0 + 1e-9).is_none());
+        let just_short = track.shape_at(4.0 - 1e-13).unwrap();
+        assert_eq!((just_short.first_dof, just_short.n[0]), (4, 1.0), "round-off short of a node is on the node");
     }
 
     #[test]

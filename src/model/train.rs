@@ -78,6 +78,11 @@ pub struct TrainMotion {
     /// Front position x_front, m.
     #[serde(with = "crate::model::serde_bits")]
     pub x_front: f64,
+    /// The low-order part of x_front that its f64 cannot hold (compensated summation), m: the
+    /// position after a hundred thousand steps is then as exact as x0 + v t, not off by the sum of
+    /// the steps' rounding errors (which would move a wheel from one element to the next).
+    #[serde(with = "crate::model::serde_bits")]
+    pub x_carry: f64,
     /// Speed v >= 0, m/s.
     #[serde(with = "crate::model::serde_bits")]
     pub speed: f64,
@@ -87,10 +92,18 @@ pub struct TrainMotion {
 }
 
 impl TrainMotion {
+    pub fn start(x_front: f64, speed: f64) -> Self {
+        Self { x_front, x_carry: 0.0, speed, acceleration: 0.0 }
+    }
+
     /// The motion after h with the acceleration held: exact for a constant a.
     pub fn advanced(&self, h: f64) -> Self {
         let (v, a) = (self.speed, self.acceleration);
-        Self { x_front: self.x_front + v * h + 0.5 * a * h * h, speed: v + a * h, acceleration: a }
+        // Kahan: add the travel and the carried rounding error, keep the new rounding error.
+        let travel = (v * h + 0.5 * a * h * h) - self.x_carry;
+        let x_front = self.x_front + travel;
+        let x_carry = (x_front - self.x_front) - travel;
+        Self { x_front, x_carry, speed: v + a * h, acceleration: a }
     }
 }
 
@@ -109,9 +122,18 @@ mod tests {
 
     #[test]
     fn constant_acceleration_moves_the_front_by_v_t_plus_half_a_t_squared() {
-        let m = TrainMotion { x_front: 1.0, speed: 10.0, acceleration: -2.0 };
+        let m = TrainMotion { acceleration: -2.0, ..TrainMotion::start(1.0, 10.0) };
         let later = m.advanced(0.5).advanced(0.5);
         assert!((later.x_front - (1.0 + 10.0 - 1.0)).abs() < 1e-12);
         assert!((later.speed - 8.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_hundred_thousand_steps_land_where_x0_plus_v_t_does() {
+        let mut m = TrainMotion::start(0.0, 30.0);
+        for _ in 0..100_000 {
+            m = m.advanced(1e-4);
+        }
+        assert!((m.x_front - 300.0).abs() <= 300.0 * f64::EPSILON, "x_front = {:.17e}", m.x_front);
     }
 }
