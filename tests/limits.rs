@@ -20,7 +20,7 @@ fn extreme_valid_inputs_never_panic_or_leak_nan() {
         Config { speed: 5000.0, ..base.clone() },
         Config { kh: 1e15, ..base.clone() },
         Config { kh: 1e-6, ..base.clone() },
-        Config { contact: ContactModel::Rigid, speed: 3000.0, ..base.clone() },
+        Config { contact: ContactModel::Rigid, speed: 3000.0, solver: SolverSettings { dt: 5e-7, ..Default::default() }, ..base.clone() },
         Config { solver: SolverSettings { dt: 0.1, ..Default::default() }, ..base.clone() },
         Config { vehicle: VehicleConfig { mw: 1e-9, mt: 1e-9, jt: 1e-9, ..VehicleConfig::default() }, ..base.clone() },
         Config { track: TrackConfig { k: 1e-12, c: 0.0, mu: 0.0, ..base.track.clone() }, ..base.clone() },

@@ -52,3 +52,19 @@ fn two_way_hertz_steps_do_not_allocate() {
 fn rigid_steps_do_not_allocate() {
     assert_steps_do_not_allocate(ContactModel::Rigid);
 }
+
+/// Masters compute h = (k+1) H - k H, whose last bits change from step to step: one stepper for
+/// the shortened last step serves them all (no factorization, no inverse band, no allocation).
+#[test]
+fn fmpy_style_communication_steps_reuse_one_stepper() {
+    for big_h in [1.5e-4, 2.5e-4] {
+        let mut sim = Simulation::new(&Config::default()).unwrap();
+        sim.step(big_h).unwrap();
+        let n = allocations_during(|| {
+            for k in 1..5000 {
+                sim.step((k + 1) as f64 * big_h - k as f64 * big_h).unwrap();
+            }
+        });
+        assert_eq!(n, 0, "H = {big_h}: {n} heap allocations in 5000 communication steps");
+    }
+}

@@ -160,7 +160,7 @@ impl Config {
     /// Checks every field; the first bad one is reported.
     pub fn validate(&self) -> Result<(), ConfigError> {
         non_negative("speed", self.speed)?;
-        self.contact_law()?;
+        let law = self.contact_law()?;
         if self.vehicles > MAX_VEHICLES {
             return Err(reject("vehicles", self.vehicles, &format!("0..={MAX_VEHICLES}")));
         }
@@ -168,6 +168,7 @@ impl Config {
         self.validate_track()?;
         self.validate_vehicle()?;
         self.solver.validate()?;
+        self.validate_stability(law)?;
         positive("g", self.gravity)?;
         for (i, &x) in self.probes.iter().enumerate() {
             let field = format!("probe[{}].x", i + 1);
@@ -186,6 +187,22 @@ impl Config {
     /// The contact law these parameters choose, or why it cannot run.
     pub fn contact_law(&self) -> Result<ContactLaw, ConfigError> {
         ContactLaw::new(self.contact, self.kh)
+    }
+
+    fn validate_stability(&self, law: ContactLaw) -> Result<(), ConfigError> {
+        match law.max_stable_dt(self.speed) {
+            Some(limit) if self.solver.dt > limit => Err(reject(
+                "solver.dt",
+                number(self.solver.dt),
+                &format!(
+                    "at most {} s for {} contact at speed = {} m/s, its measured stable range (min(2e-3 s, 0.05 m / v, 8 m2/s / v2); docs/fmu.md)",
+                    number(limit),
+                    law.describe(),
+                    number(self.speed)
+                ),
+            )),
+            _ => Ok(()),
+        }
     }
 
     fn validate_track(&self) -> Result<(), ConfigError> {
@@ -278,6 +295,16 @@ mod tests {
         let mut c = Config::default();
         c.contact = ContactModel::OneWayHertz;
         assert!(c.validate().unwrap_err().to_string().contains("not implemented"));
+        let mut c = Config { contact: ContactModel::Rigid, speed: 200.0, ..Config::default() };
+        c.solver.dt = 5e-3;
+        let e = c.validate().unwrap_err();
+        assert_eq!(e.field, "solver.dt");
+        assert!(e.expected.contains("0.0002 s for rigid contact"), "{e}");
+        c.solver.dt = 2e-4;
+        c.validate().expect("the limit itself is accepted");
+        c.speed = 0.0;
+        c.solver.dt = 0.1;
+        c.validate().expect("a standing train has no limit");
         let mut c = Config::default();
         c.track.length = 1e308;
         let e = c.validate().unwrap_err();

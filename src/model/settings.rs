@@ -38,6 +38,11 @@ pub struct SolverSettings {
     /// Internal steps one call may take; a longer communication step is refused before any work.
     /// Default 1e6 (100 s of simulated time at the default dt).
     pub max_substeps_per_call: u64,
+    /// State values smaller than this in magnitude are set to zero after every step. A track left
+    /// to vibrate freely decays into subnormal numbers, on which every operation is about a
+    /// hundred times slower; in SI units 1e-150 is far below any response and far above the
+    /// subnormal range (below 2.2e-308). Default 1e-150.
+    pub flush_below: f64,
     /// Iterations of the contact-state solution within one step (one-way and nonlinear laws).
     /// Default 30.
     pub contact_iterations: usize,
@@ -56,6 +61,7 @@ impl Default for SolverSettings {
             step_resolution: 1.0 / (1u64 << 30) as f64,
             stepper_cache: 2,
             max_substeps_per_call: 1_000_000,
+            flush_below: 1e-150,
             contact_iterations: 30,
             contact_tolerance: 1e-10,
         }
@@ -85,6 +91,7 @@ impl SolverSettings {
             return Err(reject("solver.step_resolution", number(self.step_resolution), "at most 1e-3"));
         }
         positive("solver.contact_tolerance", self.contact_tolerance)?;
+        positive("solver.flush_below", self.flush_below)?;
         for (field, count) in [
             ("solver.max_inverse_bytes", self.max_inverse_bytes as u64),
             ("solver.stepper_cache", self.stepper_cache as u64),

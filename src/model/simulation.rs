@@ -7,10 +7,11 @@
 //! leaves the simulation exactly as it was before it.
 
 use super::config::Config;
-use super::contact::ContactSet;
+use super::contact::{ContactLaw, ContactSet};
 use super::response::{self, BodyResponse, TrackPoint, VehicleResponse, WheelsetResponse};
 use super::solver::{SetupError, Steppers};
-use super::state::{Clock, State};
+use super::state::{Bounded, Clock, OutOfBounds, State};
+use super::vehicle::DOFS;
 use super::system::System;
 use super::validation::{number, ConfigError};
 use std::fmt;
@@ -26,6 +27,8 @@ pub enum StepError {
     NonFinite { time: f64 },
     /// The linear system of the step is singular (data far outside the physical range).
     Singular { time: f64, what: String },
+    /// A response left the physical bounds at time t: the integration has diverged.
+    Diverged { time: f64, quantity: String, value: f64, bound: f64, cause: String },
 }
 
 impl fmt::Display for StepError {
@@ -41,6 +44,13 @@ impl fmt::Display for StepError {
             ),
             Self::NonFinite { time } => write!(f, "the solution became non-finite at t = {} s", number(*time)),
             Self::Singular { time, what } => write!(f, "singular step system at t = {} s: {what}", number(*time)),
+            Self::Diverged { time, quantity, value, bound, cause } => write!(
+                f,
+                "the response diverged at t = {} s: {quantity} reached {}, beyond the physical bound {}; likely cause: {cause}",
+                number(*time),
+                number(*value),
+                number(*bound)
+            ),
         }
     }
 }
@@ -125,13 +135,38 @@ impl Simulation {
         self.contacts.update(&self.system.track, &self.system.train, &motion);
         self.steppers.advance(&self.system, h, &self.contacts, &mut self.state).map_err(|what| StepError::Singular { time, what })?;
         self.state.motion = motion;
+        self.state.flush_tiny(self.system.config.solver.flush_below);
         for (flag, contact) in self.state.in_contact.iter_mut().zip(&self.contacts.axles) {
             *flag = contact.in_contact;
         }
         if !self.state.is_finite() {
             return Err(StepError::NonFinite { time });
         }
-        Ok(())
+        match self.state.beyond_bounds(&self.system) {
+            Some(out) => Err(self.diverged(time, out)),
+            None => Ok(()),
+        }
+    }
+
+    fn diverged(&self, time: f64, out: OutOfBounds) -> StepError {
+        let sys = &self.system;
+        let (at, value) = (out.index, out.value);
+        let (quantity, unit) = match out.quantity {
+            Bounded::ContactForce => (format!("the contact force P of axle {} ({} axle loads)", at + 1, number(value / sys.train.axle_load)), "N"),
+            Bounded::RailDeflection => (format!("the rail deflection at x = {} m", number((at / 2) as f64 * sys.track.element_length)), "m"),
+            Bounded::VehicleDisplacement => (format!("DOF {} of vehicle {}", at % DOFS + 1, at / DOFS + 1), "m or rad"),
+        };
+        let dt = sys.config.solver.dt;
+        let cause = match sys.law {
+            ContactLaw::Rigid => format!("solver.dt = {} s is too long for the moving rigid constraint at {} m/s (use a shorter step)", number(dt), number(self.state.motion.speed)),
+            ContactLaw::TwoWayHertz { kh } => format!("the data are far outside the physical range (kH = {} N/m, solver.dt = {} s)", number(kh), number(dt)),
+        };
+        StepError::Diverged { time, quantity: format!("{quantity} [{unit}]"), value, bound: out.bound, cause }
+    }
+
+    /// Memory held by the step solvers' inverse bands, bytes (at most `solver.max_inverse_bytes`).
+    pub fn solver_bytes(&self) -> usize {
+        self.steppers.inverse_bytes()
     }
 
     pub fn x_front(&self) -> f64 {

@@ -99,6 +99,28 @@ impl State {
         scalars.iter().all(|x| x.is_finite()) && [&self.q, &self.qd, &self.qdd, &self.x, &self.xd, &self.xdd, &self.p].iter().all(|v| sum_is_finite(v))
     }
 
+    /// Sets every value below `tiny` in magnitude to zero (see `SolverSettings::flush_below`).
+    pub fn flush_tiny(&mut self, tiny: f64) {
+        for v in [&mut self.q, &mut self.qd, &mut self.qdd, &mut self.x, &mut self.xd, &mut self.xdd, &mut self.p] {
+            for x in v.iter_mut() {
+                if x.abs() < tiny {
+                    *x = 0.0;
+                }
+            }
+        }
+    }
+
+    /// The first response beyond the system's physical bounds.
+    pub fn beyond_bounds(&self, sys: &System) -> Option<OutOfBounds> {
+        let b = &sys.bounds;
+        let largest = |v: &[f64]| v.iter().enumerate().fold((0, 0.0_f64), |(i, m), (j, x)| if x.abs() > m { (j, x.abs()) } else { (i, m) });
+        [(Bounded::RailDeflection, &self.q, b.displacement), (Bounded::VehicleDisplacement, &self.x, b.displacement), (Bounded::ContactForce, &self.p, b.force)]
+            .into_iter()
+            .map(|(quantity, v, bound)| (quantity, largest(v), bound))
+            .find(|(_, (_, value), bound)| value > bound)
+            .map(|(quantity, (index, value), bound)| OutOfBounds { quantity, index, value, bound })
+    }
+
     /// Copies `other` into this state without allocating (both fit the same system).
     pub fn copy_from(&mut self, other: &State) {
         self.clock = other.clock;
@@ -116,6 +138,22 @@ impl State {
         }
         self.in_contact.copy_from_slice(&other.in_contact);
     }
+}
+
+/// The quantities whose size is bounded, each indexed as in its state vector.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Bounded {
+    RailDeflection,
+    VehicleDisplacement,
+    ContactForce,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OutOfBounds {
+    pub quantity: Bounded,
+    pub index: usize,
+    pub value: f64,
+    pub bound: f64,
 }
 
 /// Accelerations at t = 0 from the equations of motion with the state at rest: only static loads

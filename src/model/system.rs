@@ -16,18 +16,49 @@ pub struct System {
     pub matrices: TrackMatrices,
     pub train: Train,
     pub vehicle: VehicleMatrices,
+    pub bounds: PhysicalBounds,
+}
+
+/// Limits no physical response of this system comes near: a step that passes one has diverged.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PhysicalBounds {
+    /// Largest static deflection under one load, F β / 2k on the infinite beam, m.
+    pub static_deflection: f64,
+    /// Displacements (rail and vehicles) beyond this many static deflections are refused.
+    pub displacement: f64,
+    /// Contact forces beyond this are refused, N. Far above the one-step impulse of rigid contact
+    /// at a section end (a few hundred Q at 300 m/s).
+    pub force: f64,
+}
+
+/// How many static deflections a displacement may reach, and how many axle loads a force.
+pub const DISPLACEMENT_BOUND: f64 = 100.0;
+pub const FORCE_BOUND: f64 = 1e4;
+
+impl PhysicalBounds {
+    fn new(config: &Config, axle_load: f64) -> Self {
+        let t = &config.track;
+        let beta = (t.k / (4.0 * t.ei)).powf(0.25);
+        let train_load = if config.vehicles > 0 { axle_load } else { 0.0 };
+        let load = config.moving_forces.iter().fold(train_load, |m, &(_, f)| m.max(f.abs()));
+        let static_deflection = load * beta / (2.0 * t.k);
+        let scale = if static_deflection > 0.0 { static_deflection } else { f64::INFINITY };
+        Self { static_deflection, displacement: DISPLACEMENT_BOUND * scale, force: FORCE_BOUND * axle_load }
+    }
 }
 
 impl System {
     pub fn new(config: &Config) -> Result<Self, ConfigError> {
         config.validate()?;
         let track = Track::new(&config.track);
+        let train = Train::new(config);
         Ok(Self {
+            bounds: PhysicalBounds::new(config, train.axle_load),
             config: config.clone(),
             law: config.contact_law()?,
             matrices: TrackMatrices::new(&track, &config.track),
             track,
-            train: Train::new(config),
+            train,
             vehicle: vehicle::matrices(&config.vehicle),
         })
     }

@@ -115,6 +115,14 @@ impl ContactLaw {
         }
     }
 
+    /// The longest internal step the law is stable with at this speed (None: no limit).
+    pub fn max_stable_dt(self, speed: f64) -> Option<f64> {
+        match self {
+            Self::TwoWayHertz { .. } => None,
+            Self::Rigid => rigid::max_stable_dt(speed),
+        }
+    }
+
     pub fn describe(self) -> String {
         match self {
             Self::TwoWayHertz { kh } => format!("two-way Hertz, kH = {} N/m", number(kh)),

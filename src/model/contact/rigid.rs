@@ -14,6 +14,27 @@ type Vector6 = SVector<f64, SPRUNG>;
 type Matrix6x4 = SMatrix<f64, SPRUNG, WHEELSETS>;
 type Matrix4x6 = SMatrix<f64, WHEELSETS, SPRUNG>;
 
+/// The longest internal step with which the moving constraint stays stable at speed v, s.
+///
+/// Average acceleration is unconditionally stable for a fixed linear system, but the rigid
+/// constraint moves: its convective terms (2 v Mw N' and v² Mw N'') make the step matrix
+/// time-dependent and non-symmetric, and a long step lets the response grow without bound.
+/// Measured with `cargo run --release --example rigid_stability` (the paper's train on 100 m,
+/// elements of 0.125 to 1 m, 30 to 300 m/s): the first unbounded dt is about 5e-3 s at 30 m/s,
+/// 2e-3 s at 90 m/s, 6e-4 to 2e-3 s at 200 m/s and 2e-4 to 3e-4 s at 300 m/s. This envelope stays
+/// below every bounded dt measured (by 1.5 to 3x); a standing train (v = 0) has no limit.
+pub fn max_stable_dt(speed: f64) -> Option<f64> {
+    if speed == 0.0 {
+        return None;
+    }
+    Some(STABLE_DT_CAP.min(STABLE_TRAVEL_PER_STEP / speed).min(STABLE_V2_DT / (speed * speed)))
+}
+
+/// The envelope's three parts: a cap (s), the travel per step (m), and v² dt (m²/s).
+pub const STABLE_DT_CAP: f64 = 2e-3;
+pub const STABLE_TRAVEL_PER_STEP: f64 = 0.05;
+pub const STABLE_V2_DT: f64 = 8.0;
+
 #[derive(Clone, Debug)]
 pub struct RigidCoupling {
     mw: f64,

@@ -65,10 +65,7 @@ struct Workspace {
 impl FastStepper {
     /// The stepper for step length nm.h, if its band of A⁻¹ fits in `max_inverse_bytes`.
     pub fn new(sys: &System, nm: Newmark, settings: &SolverSettings, max_inverse_bytes: usize) -> Result<Self, SetupError> {
-        let a = sys.matrices.effective(&nm, &sys.track.free);
-        let factor = BandLdlt::factor(&a).map_err(|e| SetupError::TrackNotPositiveDefinite { dof: e.row, pivot: e.pivot })?;
-        let width = decay_width(&factor, &sys.track.free, settings.inverse_tolerance);
-        let bytes = factor.dim().saturating_mul(2 * width + 1).saturating_mul(std::mem::size_of::<f64>());
+        let (factor, width, bytes) = factor_and_band(sys, &nm, settings)?;
         if bytes > max_inverse_bytes {
             return Err(SetupError::InverseTooLarge { width, dofs: factor.dim(), bytes, limit: max_inverse_bytes });
         }
@@ -228,6 +225,21 @@ impl FastStepper {
             state.p[vehicle_axles(iv)].copy_from_slice(step.p.as_slice());
         }
     }
+}
+
+/// The track's step matrix factored, the width of the band of its inverse that the step needs,
+/// and the bytes that band takes (computed before it is allocated).
+fn factor_and_band(sys: &System, nm: &Newmark, settings: &SolverSettings) -> Result<(BandLdlt, usize, usize), SetupError> {
+    let a = sys.matrices.effective(nm, &sys.track.free);
+    let factor = BandLdlt::factor(&a).map_err(|e| SetupError::TrackNotPositiveDefinite { dof: e.row, pivot: e.pivot })?;
+    let width = decay_width(&factor, &sys.track.free, settings.inverse_tolerance);
+    let bytes = factor.dim().saturating_mul(2 * width + 1).saturating_mul(std::mem::size_of::<f64>());
+    Ok((factor, width, bytes))
+}
+
+/// Bytes of the band of A⁻¹ for a step of nm.h.
+pub fn inverse_bytes(sys: &System, nm: &Newmark, settings: &SolverSettings) -> Result<usize, SetupError> {
+    factor_and_band(sys, nm, settings).map(|(_, _, bytes)| bytes)
 }
 
 /// [N_l, N'_l, N''_l] A⁻¹ N_kᵀ from the stored band of A⁻¹ (zero when the elements are farther

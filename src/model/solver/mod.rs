@@ -30,14 +30,16 @@ impl fmt::Display for SetupError {
             Self::TrackNotPositiveDefinite { dof, pivot } => write!(f, "track step matrix not positive definite at DOF {dof} (pivot {pivot:e})"),
             Self::InverseTooLarge { width, dofs, bytes, limit } => write!(
                 f,
-                "the track's influence band of {width} DOFs over {dofs} DOFs needs {} MiB (limit {} MiB for all cached steppers): use fewer elements or a shorter step",
-                bytes >> 20,
-                limit >> 20
+                "the track's influence band of {width} DOFs over {dofs} DOFs needs {:.1} MiB (limit {:.1} MiB for all cached steppers): use fewer elements or a shorter step",
+                *bytes as f64 / MIB,
+                *limit as f64 / MIB
             ),
             Self::SingularVehicle => write!(f, "a vehicle's step matrix is singular"),
         }
     }
 }
+
+const MIB: f64 = (1 << 20) as f64;
 
 /// The machinery of one step length.
 #[derive(Clone, Debug)]
@@ -63,16 +65,24 @@ pub struct Steppers {
 }
 
 impl Steppers {
-    /// The cache with the stepper for dt built (a set-up error is a configuration error). The dt
-    /// stepper may take only its share of the memory, so that the steppers of shortened steps,
-    /// whose bands are narrower (a shorter step makes the track matrix more diagonal), always fit.
+    /// The cache with the stepper for dt built (a set-up error is a configuration error). The
+    /// memory for the shortened steps is reserved up front, so that no later step can fail for
+    /// it: the band of A⁻¹ narrows from dt down to some shorter step and widens again towards the
+    /// mass matrix's own decay as h -> 0, so no step shorter than dt needs more than the wider of
+    /// the bands at dt and at dt * 1e-6.
     pub fn new(sys: &System) -> Result<Self, SetupError> {
         let settings = &sys.config.solver;
-        let share = settings.max_inverse_bytes / settings.stepper_cache;
-        let dt = build(sys, Newmark::new(settings.dt), settings, share)?;
         let mut cache = Vec::with_capacity(settings.stepper_cache);
-        cache.push((settings.dt.to_bits(), dt));
+        if settings.method == SolverKind::Fast {
+            reserve_memory(sys, settings)?;
+        }
+        cache.push((settings.dt.to_bits(), build(sys, Newmark::new(settings.dt), settings, settings.max_inverse_bytes)?));
         Ok(Self { cache })
+    }
+
+    /// Bytes the cached steppers' inverse bands hold together.
+    pub fn inverse_bytes(&self) -> usize {
+        self.cache.iter().map(|(_, s)| s.inverse_bytes()).sum()
     }
 
     /// One Newmark step of length h to the contact set's instant.
@@ -93,11 +103,21 @@ impl Steppers {
         if self.cache.len() == settings.stepper_cache {
             self.cache.pop();
         }
-        let used: usize = self.cache.iter().map(|(_, s)| s.inverse_bytes()).sum();
-        let stepper = build(sys, Newmark::new(h), settings, settings.max_inverse_bytes.saturating_sub(used))?;
+        let stepper = build(sys, Newmark::new(h), settings, settings.max_inverse_bytes.saturating_sub(self.inverse_bytes()))?;
         self.cache.push((key, stepper));
         Ok(self.cache.len() - 1)
     }
+}
+
+fn reserve_memory(sys: &System, settings: &SolverSettings) -> Result<(), SetupError> {
+    let at_dt = fast::inverse_bytes(sys, &Newmark::new(settings.dt), settings)?;
+    let shortest = fast::inverse_bytes(sys, &Newmark::new(settings.dt * 1e-6), settings)?;
+    let needed = at_dt.saturating_add(at_dt.max(shortest).saturating_mul(settings.stepper_cache - 1));
+    if needed > settings.max_inverse_bytes {
+        let dofs = sys.track.dofs();
+        return Err(SetupError::InverseTooLarge { width: (at_dt / 8 / dofs).saturating_sub(1) / 2, dofs, bytes: needed, limit: settings.max_inverse_bytes });
+    }
+    Ok(())
 }
 
 fn build(sys: &System, nm: Newmark, settings: &SolverSettings, max_inverse_bytes: usize) -> Result<Stepper, SetupError> {
