@@ -83,19 +83,30 @@ def fit_damped(t, y, f_guess, sig_max=400.0):
     (f, s), the linear coefficients solved exactly. Returns f, s, amplitude at t[0], rms residual."""
     tt = np.asarray(t, float) - t[0]
     y = np.asarray(y, float)
-    base = np.column_stack([np.ones_like(tt), tt])
+
+    trend = np.column_stack([np.ones_like(tt), tt])
+    to_trend = np.linalg.pinv(trend).T
+
+    def detrend(rows):
+        return rows - (rows @ to_trend) @ trend.T
+
+    y0 = detrend(y[None, :])[0]
 
     def search(freqs, decays, best):
-        """Least-squares fit of a e^(-sigma t) cos(2 pi f t + phase) + linear trend on a grid."""
+        """Best (residual, f, sigma, amplitude) on the grid freqs x decays. With the linear trend
+        projected out, each grid point is a 2x2 least-squares problem, solved for all decays at once."""
+        envelopes = np.exp(-np.outer(decays, tt))
         for f in freqs:
-            c, s_ = np.cos(2 * np.pi * f * tt), np.sin(2 * np.pi * f * tt)
-            for sg in decays:
-                e = np.exp(-sg * tt)
-                X = np.column_stack([e * c, e * s_, base])
-                coef, res, *_ = np.linalg.lstsq(X, y, rcond=None)
-                r = float(res[0]) if res.size else float(np.sum((X @ coef - y) ** 2))
-                if r < best[0]:
-                    best = (r, f, sg, float(np.hypot(coef[0], coef[1])))
+            u = detrend(envelopes * np.cos(2 * np.pi * f * tt))
+            v = detrend(envelopes * np.sin(2 * np.pi * f * tt))
+            guu, guv, gvv = (u * u).sum(1), (u * v).sum(1), (v * v).sum(1)
+            bu, bv = u @ y0, v @ y0
+            det = guu * gvv - guv * guv
+            A, B = (gvv * bu - guv * bv) / det, (guu * bv - guv * bu) / det
+            res = y0 @ y0 - (A * bu + B * bv)
+            i = int(np.argmin(res))
+            if res[i] < best[0]:
+                best = (float(res[i]), f, float(decays[i]), float(np.hypot(A[i], B[i])))
         return best
 
     fs = f_guess * np.linspace(0.6, 1.5, 46)
@@ -149,26 +160,21 @@ def local_vibration(t, y, fmin=6.0, threshold=0.01):
 
 
 def xcorr_lag(t, a, b, max_lag):
-    """Lag (s) that maximises the normalised cross-correlation of a(t) against b(t):
-    positive means a lags behind b."""
+    """Lag (s) within +-max_lag that maximises the normalised cross-correlation of a(t) against
+    b(t), each lag normalised by the energy of the overlapping parts: positive means a lags
+    behind b. Returns (lag, correlation)."""
     a = np.asarray(a, float) - np.mean(a)
     b = np.asarray(b, float) - np.mean(b)
-    dt = float(t[1] - t[0])
-    m = int(max_lag / dt)
-    best, best_lag = -np.inf, 0
-    n = a.size
-    for k in range(-m, m + 1):
-        if k >= 0:
-            x, y = a[k:], b[:n - k]
-        else:
-            x, y = a[:n + k], b[-k:]
-        if x.size < 10:
-            continue
-        den = np.sqrt(np.dot(x, x) * np.dot(y, y))
-        c = np.dot(x, y) / den if den > 0 else 0.0
-        if c > best:
-            best, best_lag = c, k
-    return best_lag * dt, float(best)
+    n, dt = a.size, float(t[1] - t[0])
+    lags = np.arange(-min(int(max_lag / dt), n - 10), min(int(max_lag / dt), n - 10) + 1)
+    nfft = 1 << int(np.ceil(np.log2(2 * n)))
+    full = np.fft.irfft(np.fft.rfft(a, nfft) * np.conj(np.fft.rfft(b, nfft)), nfft)  # sum_i a[i+k] b[i]
+    ea, eb = np.concatenate([[0.0], np.cumsum(a * a)]), np.concatenate([[0.0], np.cumsum(b * b)])
+    ahead, behind = np.clip(lags, 0, None), np.clip(-lags, 0, None)
+    energy = (ea[n - behind] - ea[ahead]) * (eb[n - ahead] - eb[behind])
+    c = np.where(energy > 0, full[lags % nfft] / np.sqrt(np.where(energy > 0, energy, 1.0)), 0.0)
+    i = int(np.argmax(c))
+    return lags[i] * dt, float(c[i])
 
 
 def dominant_frequency(t, y, fmin=0.2, fmax=None):

@@ -14,7 +14,7 @@ import sys
 import tempfile
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -22,38 +22,57 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 from fmpy import extract, read_model_description, simulate_fmu  # noqa: E402
 
-import analysis as an  # noqa: E402
 
-# Axle positions behind the front of a vehicle (model.md section 3) and the vehicle length.
-AXLES = (2.5, 5.0, 20.0, 22.5)
-VEH_LEN = 25.0
-CONTACT_HERTZ, CONTACT_RIGID = 1, 2
+from model import HERTZ, RIGID, Model, keep_description  # noqa: E402
 
 
 @dataclass
 class Config:
+    """The run set of the study. `mesh_elements`: every speed and contact model runs at each mesh
+    (the first is the paper's, the last the one the verdicts are taken at). `dt_check`: (speed,
+    elements, dt) of the extra pair (rigid, Hertz base kH) that checks the verdicts in dt. `kink_*`:
+    short rigid runs sampled at every step that measure the contact force where the wheels cross
+    the section ends."""
     name: str
     length: float
-    elements: int
     vehicles: int
     speeds: list
     kHs: list
     base_kH: float
-    mesh_speed: float
-    mesh_elements: list          # the first one is the main-set mesh
+    mesh_speed: float            # the speed of the mesh figure and the detailed mesh table
+    mesh_elements: list
     output_interval: float
+    dt_check: tuple
+    kink_speeds: list
+    kink_dts: list
     fixed_stop: float = None     # None: (L + train length)/v + 1 s
     dt: float = 1e-4
+    model: Model = None          # the FMU's constants (with_model)
     extra: dict = field(default_factory=dict)
+
+    def with_model(self, model):
+        return replace(self, model=model)
+
+    @property
+    def elements(self):          # the paper's mesh
+        return self.mesh_elements[0]
+
+    @property
+    def fine_elements(self):     # the mesh the verdicts are taken at
+        return self.mesh_elements[-1]
 
     @property
     def train_length(self):
-        return self.vehicles * VEH_LEN
+        return self.vehicles * self.model.vehicle_length
 
     def stop_time(self, v):
         if self.fixed_stop is not None:
             return self.fixed_stop
         return (self.length + self.train_length) / v + 1.0
+
+    def kink_stop_time(self, v):
+        """Until the last axle of vehicle 1 has left the section, plus 0.1 s."""
+        return min(self.stop_time(v), (self.length + self.model.axles[-1]) / v + 0.1)
 
     @property
     def fig_speed(self):       # figures 4-7 (the paper shows 30 m/s)
@@ -64,44 +83,61 @@ class Config:
         return self.speeds[1] if len(self.speeds) > 1 else self.speeds[0]
 
 
-FULL = Config(name="full", length=100.0, elements=200, vehicles=8, speeds=[30.0, 60.0, 90.0],
+FULL = Config(name="full", length=100.0, vehicles=8, speeds=[30.0, 60.0, 90.0],
               kHs=[1.4e7, 1.4e8, 1.4e9], base_kH=1.4e8, mesh_speed=30.0,
-              mesh_elements=[200, 800], output_interval=2e-4)
-QUICK = Config(name="quick", length=30.0, elements=60, vehicles=1, speeds=[30.0, 60.0],
+              mesh_elements=[200, 800], output_interval=2e-4, dt_check=(90.0, 800, 5e-5),
+              kink_speeds=[30.0, 90.0], kink_dts=[1e-4, 5e-5, 2.5e-5])
+QUICK = Config(name="quick", length=30.0, vehicles=1, speeds=[30.0, 60.0],
                kHs=[1.4e7, 1.4e8], base_kH=1.4e8, mesh_speed=60.0,
-               mesh_elements=[60, 120], output_interval=1e-3, fixed_stop=1.5)
+               mesh_elements=[60, 120], output_interval=1e-3, dt_check=(60.0, 120, 5e-5),
+               kink_speeds=[60.0], kink_dts=[1e-4, 5e-5], fixed_stop=1.5)
 
 
 @dataclass
 class Run:
+    """One simulation. `group`: "main" (the speed x contact x mesh matrix), "dt" (the dt check) or
+    "kink" (section-end contact force, sampled at every step, only the outputs in `outputs`)."""
     name: str
     speed: float
     contact: int
     kH: float
     elements: int
+    dt: float = 1e-4
+    stop_time: float = None
+    output_interval: float = None
+    outputs: tuple = None        # None: every output the study records (output_names)
+    group: str = "main"
 
     @property
     def label(self):
-        return "rigid" if self.contact == CONTACT_RIGID else f"Hertz kH={self.kH:.1e} N/m"
+        return "rigid" if self.contact == RIGID else f"Hertz kH={self.kH:.1e} N/m"
 
 
-def run_name(speed, contact, kH, elements):
-    c = "rigid" if contact == CONTACT_RIGID else "hertz" + f"{kH:.1e}".replace("e+0", "e").replace("e+", "e")
-    return f"v{int(round(speed)):02d}_{c}_e{elements}"
+def _short(x):
+    return f"{x:.1e}".replace("e+0", "e").replace("e+", "e").replace("e-0", "e-")
+
+
+def run_name(speed, contact, kH, elements, dt=None, group="main"):
+    c = "rigid" if contact == RIGID else "hertz" + _short(kH)
+    name = f"v{int(round(speed)):02d}_{c}_e{elements}" + (f"_dt{_short(dt)}" if dt is not None else "")
+    return name if group == "main" else f"{group}_{name}"
 
 
 def scenarios(cfg):
+    main = lambda v, c, kH, ne: Run(run_name(v, c, kH, ne), v, c, kH, ne, cfg.dt, cfg.stop_time(v),
+                                    cfg.output_interval)
     runs = []
-    for v in cfg.speeds:
-        runs.append(Run(run_name(v, CONTACT_RIGID, 0.0, cfg.elements), v, CONTACT_RIGID, cfg.base_kH,
-                        cfg.elements))
-        for kH in cfg.kHs:
-            runs.append(Run(run_name(v, CONTACT_HERTZ, kH, cfg.elements), v, CONTACT_HERTZ, kH,
-                            cfg.elements))
-    for ne in cfg.mesh_elements[1:]:
-        for contact in (CONTACT_HERTZ, CONTACT_RIGID):
-            runs.append(Run(run_name(cfg.mesh_speed, contact, cfg.base_kH, ne), cfg.mesh_speed, contact,
-                            cfg.base_kH, ne))
+    for ne in cfg.mesh_elements:
+        for v in cfg.speeds:
+            runs.append(main(v, RIGID, cfg.base_kH, ne))
+            runs += [main(v, HERTZ, kH, ne) for kH in cfg.kHs]
+    v, ne, dt = cfg.dt_check
+    runs += [Run(run_name(v, c, cfg.base_kH, ne, dt, "dt"), v, c, cfg.base_kH, ne, dt, cfg.stop_time(v),
+                 cfg.output_interval, group="dt") for c in (RIGID, HERTZ)]
+    kink_outputs = tuple(f"vehicle[1].wheelset[{j}].P" for j in range(1, 5)) + ("train.x_front",)
+    runs += [Run(run_name(v, RIGID, cfg.base_kH, cfg.elements, dt, "kink"), v, RIGID, cfg.base_kH,
+                 cfg.elements, dt, cfg.kink_stop_time(v), dt, kink_outputs, "kink")
+             for v in cfg.kink_speeds for dt in cfg.kink_dts]
     return runs
 
 
@@ -121,18 +157,18 @@ def output_names(md, vehicles):
 
 def start_values(cfg, run):
     L = cfg.length
-    sv = {"speed": run.speed, "contact": run.contact, "kH": run.kH, "vehicles": cfg.vehicles,
-          "track.length": L, "track.elements": run.elements, "train.x0": 0.0, "solver.dt": cfg.dt,
-          "probe[1].x": 0.25 * L, "probe[2].x": 0.5 * L, "probe[3].x": 0.75 * L}
-    return sv
+    return {"speed": run.speed, "contact": run.contact, "kH": run.kH, "vehicles": cfg.vehicles,
+            "track.length": L, "track.elements": run.elements, "train.x0": 0.0, "solver.dt": run.dt,
+            "probe[1].x": 0.25 * L, "probe[2].x": 0.5 * L, "probe[3].x": 0.75 * L}
 
 
 def _worker(args):
     unzipdir, md_path, cfg, run, outputs, csv_dir, units = args
     md = read_model_description(md_path)
+    outputs = list(run.outputs or outputs)
     t0 = time.perf_counter()
     res = simulate_fmu(unzipdir, validate=False, model_description=md, start_time=0.0,
-                       stop_time=cfg.stop_time(run.speed), output_interval=cfg.output_interval,
+                       stop_time=run.stop_time, output_interval=run.output_interval,
                        start_values=start_values(cfg, run), output=outputs)
     sim_s = time.perf_counter() - t0
     cols = ["time"] + outputs
@@ -175,8 +211,9 @@ def run_all(cfg, fmu, out, jobs):
     md_path = os.path.join(unzipdir, "modelDescription.xml")
     results = {}
     t_start = time.perf_counter()
-    print(f"[study] {cfg.name}: {len(runs)} runs, {len(outputs)} outputs each, "
-          f"output interval {cfg.output_interval:g} s, {jobs} parallel job(s)", flush=True)
+    print(f"[study] {cfg.name}: {len(runs)} runs, {len(outputs)} outputs each (kink runs: 5), "
+          f"output interval {cfg.output_interval:g} s (kink runs: every step), {jobs} parallel job(s)",
+          flush=True)
     try:
         tasks = [(unzipdir, md_path, cfg, r, outputs, csv_dir, units) for r in runs]
         by_name = {r.name: r for r in runs}
@@ -189,7 +226,7 @@ def run_all(cfg, fmu, out, jobs):
                 results[name] = Result(by_name[name], cols, data)
                 r = by_name[name]
                 print(f"[study] run {done}/{len(runs)} {name}: v={r.speed:g} m/s, {r.label}, "
-                      f"{r.elements} elements, t_stop={cfg.stop_time(r.speed):.3f} s: "
+                      f"{r.elements} elements, dt={r.dt:g} s, t_stop={r.stop_time:.3f} s: "
                       f"{sim_s:.1f} s simulate + {tot_s - sim_s:.1f} s CSV "
                       f"(elapsed {time.perf_counter() - t_start:.0f} s)", flush=True)
     finally:
@@ -204,7 +241,7 @@ def load_csv(cfg, out):
         with open(path) as f:
             cols = [h.rsplit(" [", 1)[0] for h in f.readline().strip().split(",")]
         results[r.name] = Result(r, cols, np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2))
-        print(f"[study] loaded {path}", flush=True)
+    print(f"[study] loaded {len(results)} CSVs from {os.path.join(out, 'csv')}", flush=True)
     return results
 
 
@@ -220,8 +257,10 @@ def main(argv=None):
     a = p.parse_args(argv)
     if not a.from_csv and not os.path.isfile(a.fmu):
         p.error(f"FMU not found: {a.fmu} (build it with `make fmu`)")
-    cfg = QUICK if a.quick else FULL
     os.makedirs(a.out, exist_ok=True)
+    if not a.from_csv:
+        keep_description(a.fmu, a.out)
+    cfg = (QUICK if a.quick else FULL).with_model(Model.load(a.fmu, a.out))
     if a.from_csv:
         results, wall = load_csv(cfg, a.out), 0.0
     else:
