@@ -60,7 +60,8 @@ def crossing_time(st):
     ok = abs(t_out - t_in - L / v) < CROSSING_TOL
     return Verdict(f"Crossing the {L:g} m section at {v:g} m/s takes {L / v:.2f} s", verdict(ok, False),
                    f"front axle on the section from t = {t_in:.3f} to {t_out:.3f} s: {t_out - t_in:.3f} s",
-                   f"time between the front axle reaching s = 0 and s = L equals L/v within {CROSSING_TOL} s")
+                   f"time between the front axle reaching s = 0 and s = L equals L/v within {CROSSING_TOL} s",
+                   [f"from train.x_front of run {r.run.name}; the paper quotes 3.33 s for 100 m at 30 m/s"])
 
 
 def displacements_same(st):
@@ -79,7 +80,10 @@ def displacements_same(st):
 def _track_differences(st, v, ne):
     H, R = st.pair(v, ne)
     cH, cR = ms.compared(st.cfg, H), ms.compared(st.cfg, R)
-    return {k: an.pct(cH[k], cR[k]) for k in ("v(L/4) peak", "a(L/4) peak", "a(L/4) jerk RMS in band")}
+    d = {k: an.pct(cH[k], cR[k]) for k in ("v(L/4) peak", "a(L/4) peak", "a(L/4) jerk RMS in band")}
+    # not judged: the raw jerk is dominated by the element-passing line of either mesh
+    d["a(L/4) jerk RMS raw"] = an.pct(an.jerk_rms(H.t, H["probe[1].a"]), an.jerk_rms(R.t, R["probe[1].a"]))
+    return d
 
 
 def track_peaks_and_smoothness(st):
@@ -171,7 +175,10 @@ def wheelset_local_vibration(st):
                    "critically damped and its fitted period depends on the mesh",
                    [f"{ne} el., {v:g} m/s, kH {kH:.1e}: " + "; ".join(
                        f"{ph} f {e['f']:.3g} Hz, sigma {e['sigma']:.3g} 1/s, t_settle {e['t_settle']:.2g} s"
-                       for ph, e in fit.items()) for (ne, v, kH), fit in fits.items()])
+                       for ph, e in fit.items()) for (ne, v, kH), fit in fits.items()]
+                   + ["oracle, wheelset on rigid ground below a fixed bogie: f = sqrt((kH + k1)/Mw)/2pi = "
+                      + slashed([st.model.wheelset_on_rigid_ground(kH)[0] for kH in cfg.kHs], ".3g")
+                      + f" Hz, sigma = c1/(2 Mw) = {sigma_ground:.3g} 1/s for every kH"])
 
 
 def _soft_vs_rigid(st, v, ne, soft):
@@ -221,7 +228,17 @@ def speed_independence(st):
                    f"for each quantity of the paper's figures 4-7 ({', '.join(diffs)}), the Hertz-vs-rigid "
                    f"difference keeps its sign (or stays below {VISIBLE:g} %) over the speeds and spreads by <= "
                    f"{SPREAD_MAX:g} pp; PARTLY if at least half of them",
-                   [f"{k}: {slashed(ds)} % ({'steady' if steady[k] else 'varies'})" for k, ds in diffs.items()])
+                   [f"{k}: {slashed(ds)} % ({'steady' if steady[k] else 'varies'})" for k, ds in diffs.items()]
+                   + [_body_peak_location(st, v) for v in cfg.speeds])
+
+
+def _body_peak_location(st, v):
+    parts = []
+    for r in st.pair(v, st.cfg.fine_elements):
+        a = r["vehicle[1].body.a"]
+        i = int(np.argmax(np.abs(a)))
+        parts.append(f"{r.run.label} {abs(a[i]):.4f} m/s2 with the train front at {r['train.x_front'][i]:.1f} m")
+    return f"{v:g} m/s, body a peak: " + "; ".join(parts)
 
 
 CLAIMS = (crossing_time, displacements_same, track_peaks_and_smoothness, threshold_effects, after_leaving,

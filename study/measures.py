@@ -125,6 +125,8 @@ def threshold_effects(model, L, r):
     a = r["vehicle[1].body.a"]
     mid, entry = mid_section(model, L, r), entering(model, r)
     out = front_window(r, L + model.axles[0], math.inf)
+    if mid.sum() < 10 or not out.any():               # section shorter than vehicle 1 + margins
+        return dict.fromkeys(("z entry", "z exit", "z mid", "a entry", "a exit", "a mid"), float("nan"))
     z_mid = float(np.mean(z[mid]))
     return {"z entry": float(np.max(z[entry]) - z_mid), "z exit": float(np.max(-z[out])),
             "z mid": an.peak(z[mid] - z_mid),
@@ -136,6 +138,8 @@ def free_vibration_change(model, L, H, R, var):
     Hertz vs rigid (%), and the lag of Hertz behind rigid in s and in degrees of the dominant
     frequency of rigid."""
     m = free_vibration(model, L, R)
+    if m.sum() < 50:                                  # the run ends before vehicle 1 has left
+        return dict.fromkeys(("amplitude %", "lag s", "phase deg", "f Hz"), float("nan"))
     t = R.t[m]
     xH, xR = an.lowpass(t, H[var][m], BODY_LOWPASS), an.lowpass(t, R[var][m], BODY_LOWPASS)
     f0 = an.dominant_frequency(t, xR, fmin=0.3, fmax=BODY_LOWPASS)

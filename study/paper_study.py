@@ -87,10 +87,10 @@ FULL = Config(name="full", length=100.0, vehicles=8, speeds=[30.0, 60.0, 90.0],
               kHs=[1.4e7, 1.4e8, 1.4e9], base_kH=1.4e8, mesh_speed=30.0,
               mesh_elements=[200, 800], output_interval=2e-4, dt_check=(90.0, 800, 5e-5),
               kink_speeds=[30.0, 90.0], kink_dts=[1e-4, 5e-5, 2.5e-5])
-QUICK = Config(name="quick", length=30.0, vehicles=1, speeds=[30.0, 60.0],
+QUICK = Config(name="quick", length=60.0, vehicles=1, speeds=[30.0, 60.0],
                kHs=[1.4e7, 1.4e8], base_kH=1.4e8, mesh_speed=60.0,
                mesh_elements=[60, 120], output_interval=1e-3, dt_check=(60.0, 120, 5e-5),
-               kink_speeds=[60.0], kink_dts=[1e-4, 5e-5], fixed_stop=1.5)
+               kink_speeds=[60.0], kink_dts=[1e-4, 5e-5])
 
 
 @dataclass

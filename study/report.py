@@ -90,16 +90,19 @@ def static_oracle(model, vehicles):
 
 
 def section_end_line(st):
-    """One line: the rigid contact force near the section ends, per speed over dt."""
+    """One line: the rigid contact force near the section ends per speed over dt, and the exponent
+    p of |P| ~ dt^-p over the last halving (an impulse over one step would give p = 1)."""
     feature = claims.section_end_feature(st)
-    parts = []
+    peaks, exponents = [], []
     for v, rows in feature.items():
-        peaks = [abs(p) for _, p, _, _ in rows]
-        steps = ", ".join(f"{100 * (b / a - 1):+.0f} %" for a, b in zip(peaks, peaks[1:]))
-        parts.append(f"{claims.slashed(peaks, '.3g')} kN at {v:g} m/s ({steps} per halving)")
-    dts = claims.slashed([dt for dt, *_ in next(iter(feature.values()))], "g")
-    return (f"Rigid contact at the section ends (in no comparison above): max |P| of vehicle 1 within "
-            f"{ms.END_MARGIN:g} m of an end, dt = {dts} s: " + "; ".join(parts) + ". Not a 1/dt impulse.")
+        (dt1, p1, *_), (dt2, p2, *_) = rows[-2], rows[-1]
+        exponents.append(math.log(abs(p2) / abs(p1)) / math.log(dt1 / dt2))
+        peaks.append(f"{claims.slashed([abs(r[1]) for r in rows], '.3g')} kN at {v:g} m/s")
+    dts = "/".join(f"{dt:.1e}".replace("e-0", "e-") for dt, *_ in next(iter(feature.values())))
+    kind = "not" if max(exponents) < 0.5 else "close to"
+    return (f"Rigid contact at the section ends (in no comparison): max |P| of vehicle 1 = {' and '.join(peaks)} "
+            f"for dt = {dts} s: |P| ~ dt^-p with p = {claims.slashed(exponents, '.2f')}, {kind} a one-step "
+            "impulse (p = 1).")
 
 
 def dt_line(st):
@@ -131,7 +134,7 @@ def section_end_table(st):
              "follow the beam up to its end support, where the track turns rigid; in the last decimetres before "
              "the exit its contact force swings hard. " + section_end_line(st) + " Hence no claim compares contact "
              "forces, and the tables in section 3 compare P only while every axle of vehicle 1 is mid-section.\n",
-             "| v [m/s] | dt [s] | " + cell("max |P| near an end [kN]") + " | axle | at s [m] |", "|---|---|---|---|---|"]
+             "| v [m/s] | dt [s] | " + cell("P of largest |P| near an end [kN]") + " | axle | at s [m] |", "|---|---|---|---|---|"]
     for v, rows in claims.section_end_feature(st).items():
         lines += [f"| {v:g} | {dt:g} | {fmt(P)} | {j} | {s:.4f} |" for dt, P, j, s in rows]
     return lines + [""]
@@ -216,7 +219,7 @@ def figures_section(figs):
 def findings(st, verdicts, figs):
     cfg = st.cfg
     lines = ["### Findings: the paper's claims through the FMU\n",
-             f"Two-way Hertz (kH = {cfg.base_kH:.1e} N/m) vs rigid contact, {cfg.vehicles} vehicles, L = {cfg.length:g} m, "
+             f"Two-way Hertz (kH = {cfg.base_kH:.1e} N/m) vs rigid contact, {cfg.vehicles} vehicle{'s' if cfg.vehicles != 1 else ''}, L = {cfg.length:g} m, "
              f"{claims.slashed(cfg.speeds, 'g')} m/s. Verdicts at {cfg.fine_elements} elements: at the paper's {cfg.elements} the "
              "track acceleration carries the element-passing excitation (fig10). Every speed, kH and both meshes: "
              "[docs/study-report.md](docs/study-report.md) (`out/report.md` of `make run`).\n",

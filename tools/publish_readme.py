@@ -1,7 +1,8 @@
 """Keeps the README's generated blocks in step with the commands that make them.
 
-  publish_readme.py findings --out DIR   figures of a `make run` to docs/figures/ and DIR/findings.md
-                                         into the block <!-- findings:begin --> ... <!-- findings:end -->
+  publish_readme.py findings --out DIR   figures of a `make run` to docs/figures/, DIR/report.md to
+                                         docs/study-report.md, and DIR/findings.md into the block
+                                         <!-- findings:begin --> ... <!-- findings:end -->
   publish_readme.py bench --table FILE   the table printed by `make bench` into <!-- bench:begin --> ...
 """
 import argparse
@@ -14,6 +15,7 @@ import time
 
 README = "README.md"
 FIGURES = "docs/figures"
+REPORT = "docs/study-report.md"
 
 
 def replace_block(name, content, readme=README):
@@ -30,14 +32,19 @@ def replace_block(name, content, readme=README):
 
 def findings(out):
     os.makedirs(FIGURES, exist_ok=True)
-    names = sorted(os.path.basename(p) for p in glob.glob(os.path.join(out, "fig*.png")))
+    names = sorted((os.path.basename(p) for p in glob.glob(os.path.join(out, "fig*.png"))),
+                   key=lambda n: int(re.match(r"fig(\d+)", n).group(1)))
     for name in names:
         shutil.copyfile(os.path.join(out, name), os.path.join(FIGURES, name))
+    with open(os.path.join(out, "report.md")) as f:
+        report = f.read()
+    with open(REPORT, "w") as f:                      # the report sits beside docs/figures/
+        f.write(re.sub(r"\]\((fig[^)/]+\.png)\)", r"](figures/\1)", report))
     with open(os.path.join(out, "findings.md")) as f:
         text = f.read()
     images = "\n".join(f"![{n[:-4]}]({FIGURES}/{n})" for n in names)
     replace_block("findings", f"{text.strip()}\n\n{images}")
-    print(f"[publish] {len(names)} figures to {FIGURES}, findings into {README}")
+    print(f"[publish] {len(names)} figures to {FIGURES}, the report to {REPORT}, findings into {README}")
 
 
 def cpu_name():
