@@ -20,10 +20,6 @@ def pct(a, b):
     return 100.0 * (a - b) / abs(b)
 
 
-def window(t, t0, t1):
-    return (t >= t0) & (t <= t1)
-
-
 def spectrum(t, y, pad=1 << 16):
     """One-sided amplitude spectrum of y(t) (uniform t) with a Hann window, zero padded.
     Amplitudes are scaled so a sinusoid of amplitude A gives a peak of about A."""
@@ -51,16 +47,6 @@ def jerk_rms(t, a):
     if len(a) < 3:
         return float("nan")
     return rms(np.diff(a) / np.diff(t))
-
-
-def _moving_average(y, n):
-    n = max(1, int(n))
-    if n == 1:
-        return y.copy()
-    k = np.ones(n) / n
-    pad = n // 2
-    yp = np.concatenate([np.full(pad, y[0]), y, np.full(n - 1 - pad, y[-1])])
-    return np.convolve(yp, k, mode="valid")
 
 
 def lowpass(t, y, fc):

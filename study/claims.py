@@ -113,12 +113,12 @@ def _stands_out(t, k):
 def threshold_effects(st):
     cfg = st.cfg
     v, ne = cfg.fig_speed, cfg.fine_elements
-    T = {r.run.label: ms.threshold_effects(st.model, cfg.length, r) for r in st.pair(v, ne)}
+    T = dict(zip(("Hertz", "rigid"), (ms.threshold_effects(st.model, cfg.length, r) for r in st.pair(v, ne))))
     present = all(_stands_out(t, "z") and _stands_out(t, "a") for t in T.values())
     smaller_entry = all(t["z entry"] < t["z exit"] and t["a entry"] < t["a exit"] for t in T.values())
-    h = next(t for label, t in T.items() if label != "rigid")
-    outcome = ("present" if present else "not > 3x") + ("; smaller at entry" if smaller_entry else
-                                                         "; not smaller at entry for both")
+    h = T["Hertz"]
+    outcome = ("present" if present else f"not > {TRANSIENT_RATIO:g}x") + (
+        "; smaller at entry" if smaller_entry else "; not smaller at entry for both")
     return Verdict("Threshold effects entering and leaving (bogie z, body a), smaller at entry",
                    verdict(present and smaller_entry, present or smaller_entry),
                    f"Hertz, {v:g} m/s: bogie {h['z entry']:.3f}/{h['z exit']:.3f} mm, body {h['a entry']:.3f}/"

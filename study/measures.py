@@ -10,7 +10,7 @@ import analysis as an
 from model import HERTZ, RIGID
 
 # The rigid constraint makes the contact force of a wheel swing hard in the last decimetres
-# before it leaves the compliant section (about 12 kN at 30 m/s, 600-700 kN at 90 m/s, and the
+# before it leaves the compliant section (about 13 kN at 30 m/s, 600-700 kN at 90 m/s, and the
 # neighbouring axle of the bogie feels it too): a feature of the constraint at the end support,
 # not of the contact law. Contact forces are therefore compared only while every axle of vehicle 1
 # is mid-section (MID_MARGIN from both ends); END_MARGIN only locates the feature itself.
@@ -30,13 +30,12 @@ class Study:
     def __init__(self, cfg, results):
         self.cfg, self.model, self.results = cfg, cfg.model, results
 
-    def find(self, speed, contact, kH=None, elements=None, group="main", dt=None):
+    def find(self, speed, contact, kH=None, elements=None, group="main"):
         for r in self.results.values():
             run = r.run
             if (run.group == group and abs(run.speed - speed) < 1e-9 and run.contact == contact
                     and (contact == RIGID or kH is None or abs(run.kH - kH) <= 1e-3 * kH)
-                    and (elements is None or run.elements == elements)
-                    and (dt is None or abs(run.dt - dt) < 1e-12)):
+                    and (elements is None or run.elements == elements)):
                 return r
         return None
 

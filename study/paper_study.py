@@ -95,8 +95,9 @@ QUICK = Config(name="quick", length=60.0, vehicles=1, speeds=[30.0, 60.0],
 
 @dataclass
 class Run:
-    """One simulation. `group`: "main" (the speed x contact x mesh matrix), "dt" (the dt check) or
-    "kink" (section-end contact force, sampled at every step, only the outputs in `outputs`)."""
+    """One simulation, as scenarios(cfg) fills it in. `group`: "main" (the speed x contact x mesh
+    matrix), "dt" (the dt check) or "kink" (section-end contact force, sampled at every step, only
+    the outputs in `outputs`). `contact` is the FMU's code (model.CONTACT)."""
     name: str
     speed: float
     contact: int
@@ -124,8 +125,14 @@ def run_name(speed, contact, kH, elements, dt=None, group="main"):
 
 
 def scenarios(cfg):
-    main = lambda v, c, kH, ne: Run(run_name(v, c, kH, ne), v, c, kH, ne, cfg.dt, cfg.stop_time(v),
-                                    cfg.output_interval)
+    """Every run of cfg, stop times and output intervals filled in. cfg needs its model (the stop
+    times follow from the FMU's vehicle length): cfg.with_model(Model.load(fmu, out))."""
+    if cfg.model is None:
+        raise ValueError("scenarios(cfg) needs cfg.with_model(Model.load(fmu, out))")
+
+    def main(v, c, kH, ne):
+        return Run(run_name(v, c, kH, ne), v, c, kH, ne, cfg.dt, cfg.stop_time(v), cfg.output_interval)
+
     runs = []
     for ne in cfg.mesh_elements:
         for v in cfg.speeds:
@@ -199,6 +206,8 @@ class Result:
 
 
 def run_all(cfg, fmu, out, jobs):
+    if cfg.model is None:
+        cfg = cfg.with_model(Model.load(fmu, out))
     csv_dir = os.path.join(out, "csv")
     os.makedirs(csv_dir, exist_ok=True)
     md = read_model_description(fmu)

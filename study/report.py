@@ -11,8 +11,6 @@ import measures as ms
 from figures import FIGS
 from model import RIGID
 
-MAX_CELL = 160              # characters per cell of the README's table
-
 
 def cell(text):
     """Table cell text: a bare | would end the cell."""
@@ -124,7 +122,8 @@ def sanity_section(st, wall):
              f"superposed, worst point, {fmt(wtrain)} mm. FMU, rigid, {cfg.fig_speed:g} m/s (v/v_cr = "
              f"{cfg.fig_speed / st.model.critical_speed:.3f}), {cfg.fine_elements} el.: peak w at L/2 = "
              f"{fmt(w_mid)} mm (ratio {fmt(w_mid / wtrain)}).",
-             f"- Simulation wall time: {wall:.0f} s.", ""]
+             f"- Simulation wall time: {wall:.0f} s." if wall else "- Re-analysed from the CSVs of an earlier run.",
+             ""]
     return lines + section_end_table(st) + dt_table(st) + mesh_table(st)
 
 
