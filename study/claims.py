@@ -115,10 +115,12 @@ def threshold_effects(st):
     v, ne = cfg.fig_speed, cfg.fine_elements
     T = dict(zip(("Hertz", "rigid"), (ms.threshold_effects(st.model, cfg.length, r) for r in st.pair(v, ne))))
     present = all(_stands_out(t, "z") and _stands_out(t, "a") for t in T.values())
-    smaller_entry = all(t["z entry"] < t["z exit"] and t["a entry"] < t["a exit"] for t in T.values())
+    larger_entry = [name for k, name in (("z", "bogie"), ("a", "body")) if any(t[f"{k} entry"] >= t[f"{k} exit"]
+                                                                            for t in T.values())]
+    smaller_entry = not larger_entry
     h = T["Hertz"]
     outcome = ("present" if present else f"not > {TRANSIENT_RATIO:g}x") + (
-        "; smaller at entry" if smaller_entry else "; not smaller at entry for both")
+        "; smaller at entry" if smaller_entry else f"; entry not smaller for the {' and '.join(larger_entry)}")
     return Verdict("Threshold effects entering and leaving (bogie z, body a), smaller at entry",
                    verdict(present and smaller_entry, present or smaller_entry),
                    f"Hertz, {v:g} m/s: bogie {h['z entry']:.3f}/{h['z exit']:.3f} mm, body {h['a entry']:.3f}/"
