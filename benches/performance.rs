@@ -70,6 +70,46 @@ fn floor_per_step(elements: usize, steps: usize) -> f64 {
     start.elapsed().as_secs_f64() / steps as f64
 }
 
+/// Seconds of wall time per simulated second when stepped the way fmpy steps: step k goes from
+/// k H to (k+1) H, so its size is the difference of the two (the last bits vary).
+fn wall_per_simulated_second(big_h: f64, simulated: f64) -> f64 {
+    let mut sim = Simulation::new(&Config::default()).expect("valid configuration");
+    sim.step(3.0).expect("warm-up: the train on the track");
+    let steps = (simulated / big_h).round() as usize;
+    let start = Instant::now();
+    for k in 0..steps {
+        sim.step((k + 1) as f64 * big_h - k as f64 * big_h).expect("step");
+    }
+    start.elapsed().as_secs_f64() / simulated
+}
+
+/// The corners that must not be slower than the common case, each against the paper scenario's
+/// step (`paper`, seconds per step of dt) in this run.
+fn no_cliff(paper: f64) {
+    // (a) The tail after the train has left (60 m/s: gone at 5 s): free vibration decaying to zero.
+    let cfg = Config { speed: 60.0, ..Config::default() };
+    let tail = time_per_step(&cfg, 6.0, 20_000);
+    println!("| no cliff: a step of the tail after the train has left (60 m/s, t > 6 s) vs a paper-scenario step | {:.2}x ({:.2} us vs {:.2} us) |", tail / paper, tail * 1e6, paper * 1e6);
+    // (b) Communication steps that are not multiples of dt: 4/3 and 6/5 as many internal steps.
+    let base = wall_per_simulated_second(1e-4, 1.0);
+    for big_h in [1.5e-4, 2.5e-4] {
+        let t = wall_per_simulated_second(big_h, 1.0);
+        println!("| no cliff: wall time per simulated second, fmpy-style steps of {big_h:e} s vs 1e-4 s | {:.2}x ({:.3} s vs {:.3} s) |", t / base, t, base);
+    }
+    // (c) The first step after a state restore.
+    let mut sim = Simulation::new(&Config::default()).expect("valid configuration");
+    sim.step(3.0).expect("warm-up");
+    let saved = sim.state().clone();
+    let repeats = 5_000;
+    let start = Instant::now();
+    for _ in 0..repeats {
+        sim.restore(&saved).expect("same configuration");
+        sim.step(1e-4).expect("step");
+    }
+    let after_restore = start.elapsed().as_secs_f64() / repeats as f64;
+    println!("| no cliff: restore a state, then the first step, vs a paper-scenario step | {:.2}x ({:.2} us vs {:.2} us) |", after_restore / paper, after_restore * 1e6, paper * 1e6);
+}
+
 /// Least-squares slope of log(time) against log(size).
 fn exponent(points: &[(f64, f64)]) -> f64 {
     let n = points.len() as f64;
@@ -126,6 +166,8 @@ fn main() {
         by_vehicles.push((vehicles as f64, t));
     }
     println!("| fitted exponent in vehicles (track grows with the train) | {:.2} |", exponent(&by_vehicles));
+
+    no_cliff(fast);
 
     let before = LIVE.load(Ordering::Relaxed);
     PEAK.store(before, Ordering::Relaxed);
