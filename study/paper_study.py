@@ -9,20 +9,20 @@ All variable names are looked up in the FMU's modelDescription (no value referen
 
 import argparse
 import os
-import shutil
 import sys
-import tempfile
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+STUDY_DIR = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, STUDY_DIR)
+sys.path.insert(0, os.path.dirname(STUDY_DIR))     # the repository root: traintrack_sweep
 
-from fmpy import extract, read_model_description, simulate_fmu  # noqa: E402
+from fmpy import read_model_description  # noqa: E402
 
 import analysis as an  # noqa: E402
+import traintrack_sweep as sweep  # noqa: E402
 
 # Axle positions behind the front of a vehicle (model.md section 3) and the vehicle length.
 AXLES = (2.5, 5.0, 20.0, 22.5)
@@ -127,22 +127,6 @@ def start_values(cfg, run):
     return sv
 
 
-def _worker(args):
-    unzipdir, md_path, cfg, run, outputs, csv_dir, units = args
-    md = read_model_description(md_path)
-    t0 = time.perf_counter()
-    res = simulate_fmu(unzipdir, validate=False, model_description=md, start_time=0.0,
-                       stop_time=cfg.stop_time(run.speed), output_interval=cfg.output_interval,
-                       start_values=start_values(cfg, run), output=outputs)
-    sim_s = time.perf_counter() - t0
-    cols = ["time"] + outputs
-    data = np.column_stack([np.asarray(res[c], dtype=float) for c in cols])
-    header = ",".join(f"{c} [{units.get(c) or '1'}]" for c in cols)
-    np.savetxt(os.path.join(csv_dir, run.name + ".csv"), data, delimiter=",", header=header,
-               comments="", fmt="%.9g")
-    return run.name, cols, data, sim_s, time.perf_counter() - t0
-
-
 class Result:
     """One run's recorded outputs: r['probe[1].a'] -> ndarray."""
 
@@ -162,38 +146,52 @@ class Result:
         return self["time"]
 
 
-def run_all(cfg, fmu, out, jobs):
-    csv_dir = os.path.join(out, "csv")
-    os.makedirs(csv_dir, exist_ok=True)
+# Scalar summaries of each run in the sweep's table (out/sweep/runs.parquet); the report reads the
+# time series, these are for a quick look and for the sweep's plot.
+PAPER_METRICS = [sweep.Metric("vehicle[1].body.a", "peak"), sweep.Metric("vehicle[1].body.a", "rms"),
+                 sweep.Metric("probe[1].w", "peak"), sweep.Metric("probe[1].a", "peak"),
+                 sweep.Metric("vehicle[1].wheelset[1].P", "peak"), sweep.Metric("vehicle[1].wheelset[1].R", "min"),
+                 sweep.Metric("vehicle[1].wheelset[1].contact", "liftoff")]
+PAPER_PLOTS = [sweep.Plot(x="speed", y="peak(vehicle[1].body.a)", curves=("contact", "kH"),
+                          where={"track.elements": FULL.elements})]
+
+
+def sweep_study(cfg, fmu):
+    """scenarios(cfg) as a traintrack_sweep study: every run's start values, stop time and outputs."""
     md = read_model_description(fmu)
-    units = {v.name: v.unit for v in md.modelVariables}
-    units["time"] = "s"
-    outputs = output_names(md, cfg.vehicles)
-    runs = scenarios(cfg)
-    tmp = tempfile.mkdtemp(prefix="traintrack_study_")
-    unzipdir = extract(fmu, unzipdir=os.path.join(tmp, "fmu"))
-    md_path = os.path.join(unzipdir, "modelDescription.xml")
+    cases = [sweep.Case(r.name, start_values(cfg, r), cfg.stop_time(r.speed)) for r in scenarios(cfg)]
+    plots = PAPER_PLOTS if cfg is FULL else []
+    return sweep.Study(fmu=fmu, cases=cases, output_interval=cfg.output_interval,
+                       outputs=output_names(md, cfg.vehicles), metrics=PAPER_METRICS, timeseries=True,
+                       plots=plots)
+
+
+def run_all(cfg, fmu, out, jobs):
+    """Runs scenarios(cfg) through traintrack_sweep on a LocalCluster of `jobs` workers; the time
+    series go to out/csv/<run>.csv, the sweep's table and plot to out/sweep/."""
+    study = sweep_study(cfg, fmu)
+    by_name = {r.name: r for r in scenarios(cfg)}
+    columns = ["time"] + study.recorded
     results = {}
     t_start = time.perf_counter()
-    print(f"[study] {cfg.name}: {len(runs)} runs, {len(outputs)} outputs each, "
-          f"output interval {cfg.output_interval:g} s, {jobs} parallel job(s)", flush=True)
-    try:
-        tasks = [(unzipdir, md_path, cfg, r, outputs, csv_dir, units) for r in runs]
-        by_name = {r.name: r for r in runs}
-        done = 0
-        with ProcessPoolExecutor(max_workers=jobs) as ex:
-            futs = [ex.submit(_worker, a) for a in tasks]
-            for f in as_completed(futs):
-                name, cols, data, sim_s, tot_s = f.result()
-                done += 1
-                results[name] = Result(by_name[name], cols, data)
-                r = by_name[name]
-                print(f"[study] run {done}/{len(runs)} {name}: v={r.speed:g} m/s, {r.label}, "
-                      f"{r.elements} elements, t_stop={cfg.stop_time(r.speed):.3f} s: "
-                      f"{sim_s:.1f} s simulate + {tot_s - sim_s:.1f} s CSV "
-                      f"(elapsed {time.perf_counter() - t_start:.0f} s)", flush=True)
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
+    print(f"[study] {cfg.name}: {len(study.cases)} runs, {len(study.recorded)} outputs each, "
+          f"output interval {cfg.output_interval:g} s, {jobs} Dask worker(s)", flush=True)
+
+    def collect(outcome, done, total):
+        r = by_name[outcome.case.name]
+        if outcome.status == "ok":
+            results[r.name] = Result(r, columns, outcome.timeseries)
+        print(f"[study] run {done}/{total} {r.name}: v={r.speed:g} m/s, {r.label}, "
+              f"{r.elements} elements, t_stop={cfg.stop_time(r.speed):.3f} s: {outcome.status}, "
+              f"{outcome.wall_s:.1f} s simulate (elapsed {time.perf_counter() - t_start:.0f} s)", flush=True)
+
+    table = sweep.run_study(study, os.path.join(out, "sweep", "runs.parquet"), workers=jobs, resume=False,
+                            timeseries_dir=os.path.join(out, "csv"), on_outcome=collect, progress=False)
+    failed = table[table["status"] != "ok"]
+    if len(failed):
+        raise SystemExit("[study] failed runs:\n" + "\n".join(f"  {c}: {e}" for c, e in
+                                                              zip(failed["case"], failed["error"])))
+    sweep.draw_plots(study, table, os.path.join(out, "sweep"))
     return results, time.perf_counter() - t_start
 
 
@@ -208,10 +206,22 @@ def load_csv(cfg, out):
     return results
 
 
+def write_study_file(cfg, fmu, path):
+    quick = " --quick" if cfg is QUICK else ""
+    header = (f"# The paper study ({cfg.name} set), generated by\n"
+              f"#   study/paper_study.py --fmu target/fmu/TrainTrack.fmu{quick} --write-study studies/{os.path.basename(path)}\n"
+              "# Do not edit: scenarios() in study/paper_study.py is the one list of cases\n"
+              "# (fmu-tests/test_sweep.py checks that studies/paper.toml is what it writes).\n\n")
+    sweep.write_study(sweep_study(cfg, fmu), path, header)
+    print(f"[study] wrote {path}", flush=True)
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--fmu", required=True, help="path to TrainTrack.fmu")
-    p.add_argument("--out", required=True, help="output directory")
+    p.add_argument("--out", help="output directory (needed unless --write-study)")
+    p.add_argument("--write-study", metavar="FILE",
+                   help="write the study as a traintrack_sweep study file and exit (studies/paper.toml)")
     p.add_argument("--quick", action="store_true", help="tiny scenario for the tests (seconds)")
     p.add_argument("--from-csv", action="store_true",
                    help="do not simulate: re-analyse the CSVs of an earlier run in DIR/csv")
@@ -221,6 +231,11 @@ def main(argv=None):
     if not a.from_csv and not os.path.isfile(a.fmu):
         p.error(f"FMU not found: {a.fmu} (build it with `make fmu`)")
     cfg = QUICK if a.quick else FULL
+    if a.write_study:
+        write_study_file(cfg, a.fmu, a.write_study)
+        return 0
+    if not a.out:
+        p.error("--out is required")
     os.makedirs(a.out, exist_ok=True)
     if a.from_csv:
         results, wall = load_csv(cfg, a.out), 0.0

@@ -1,0 +1,132 @@
+"""Runs a study's cases on a dask.distributed cluster and collects them into the results table."""
+
+import io
+import logging
+import os
+import tempfile
+import zipfile
+from contextlib import contextmanager, nullcontext
+
+import numpy as np
+from distributed import Client, LocalCluster, as_completed
+from fmpy import read_model_description
+from tqdm import tqdm
+
+from .simulate import Outcome, RunSpec, run_case
+from .study import case_key, check_study, fmu_digest
+from .table import ResultTable
+
+LOG = logging.getLogger(__name__)
+PACKAGE_DIR = os.path.dirname(os.path.abspath(__file__))
+
+
+def run_study(study, table_path, client=None, workers=None, scheduler=None, resume=True,
+              retry_failed=False, csv=False, timeseries_dir=None, on_outcome=None, progress=True):
+    """Runs the cases of `study` that `table_path` does not hold yet and returns the whole table.
+
+    The cluster: `client` if given (left open), else one attached to `scheduler` (tcp://host:port),
+    else a LocalCluster of `workers` processes (default: one per core). Time series go to
+    `timeseries_dir`/<case>.csv when given (the study's `timeseries`). on_outcome(outcome, done,
+    total) is called in the order the runs complete; outcome.timeseries holds the samples."""
+    check_study(study)
+    with open(study.fmu, "rb") as f:
+        fmu_bytes = f.read()
+    digest = fmu_digest(study.fmu)
+    keys = [case_key(study, case, digest) for case in study.cases]
+    table = ResultTable(table_path, study, keys, csv=csv)
+    if resume:
+        table.load()
+        if table.stale:
+            LOG.warning("%d row(s) of %s belong to no case of this study (changed study file or FMU): "
+                        "dropped", table.stale, table_path)
+    done = table.done(retry_failed)
+    todo = [(case, key) for case, key in zip(study.cases, keys) if key not in done]
+    spec = RunSpec(tuple(study.recorded), tuple(study.metrics), study.output_interval,
+                   keep_timeseries=study.timeseries)
+    writer = _TimeseriesWriter(study, timeseries_dir) if study.timeseries and timeseries_dir else None
+    try:
+        if todo:
+            cluster = nullcontext(client) if client is not None else dask_client(workers, scheduler)
+            with cluster as c:
+                _run(c, todo, fmu_bytes, digest, spec, table, writer, on_outcome, progress)
+    finally:
+        table.flush(force=True)    # Ctrl-C or a crash of the client: the rows done so far stay
+    return table.frame()
+
+
+def _run(client, todo, fmu_bytes, digest, spec, table, writer, on_outcome, progress):
+    # The FMU travels as bytes to every worker once: nothing assumes a shared file system.
+    fmu = client.scatter(fmu_bytes, broadcast=True, hash=False)
+    futures = {client.submit(run_case, fmu, digest, case, key, spec, key=f"traintrack-run-{key}"):
+               (case, key) for case, key in todo}
+    bar = tqdm(total=len(todo), unit="run", disable=not progress, smoothing=0)
+    failed = 0
+    try:
+        for n, future in enumerate(as_completed(futures), start=1):
+            outcome = _outcome(future, *futures[future])
+            future.release()
+            if writer and outcome.status == "ok":
+                writer.write(outcome)        # before the row: a row in the table has its CSV
+            table.add(outcome)
+            failed += outcome.status != "ok"
+            bar.set_postfix(failed=failed, refresh=False)
+            bar.update()
+            if on_outcome:
+                on_outcome(outcome, n, len(todo))
+    finally:
+        bar.close()
+        client.cancel(list(futures))
+
+
+def _outcome(future, case, key):
+    """The run's outcome; a task that died with its worker (or could not run) is a failed run too."""
+    try:
+        return future.result()
+    except Exception as error:
+        return Outcome(case, key, {}, "failed", f"{type(error).__name__}: {error}", float("nan"))
+
+
+@contextmanager
+def dask_client(workers=None, scheduler=None):
+    """A client of the cluster at `scheduler`, or of a new LocalCluster with `workers` processes."""
+    if scheduler:
+        with Client(scheduler) as client:
+            _ship_package(client)
+            yield client
+        return
+    n = workers or os.cpu_count() or 1
+    # One thread per process: a run is CPU-bound Python + FMU code, threads would only share a core.
+    with LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                      dashboard_address=None) as cluster, Client(cluster) as client:
+        yield client
+
+
+def _ship_package(client):
+    """Remote workers may not have this package: upload it as a zip onto their sys.path."""
+    buffer = io.BytesIO()
+    with zipfile.ZipFile(buffer, "w") as z:
+        for name in sorted(os.listdir(PACKAGE_DIR)):
+            if name.endswith(".py"):
+                z.write(os.path.join(PACKAGE_DIR, name), f"traintrack_sweep/{name}")
+    with tempfile.TemporaryDirectory() as directory:
+        path = os.path.join(directory, "traintrack_sweep.zip")
+        with open(path, "wb") as f:
+            f.write(buffer.getvalue())
+        client.upload_file(path)
+
+
+class _TimeseriesWriter:
+    """<dir>/<case>.csv: time and the recorded outputs, header `name [unit]`, 9 significant digits."""
+
+    def __init__(self, study, directory):
+        units = {v.name: v.unit for v in read_model_description(study.fmu).modelVariables}
+        units["time"] = "s"
+        self.directory = directory
+        self.header = ",".join(f"{c} [{units.get(c) or '1'}]" for c in ("time", *study.recorded))
+        os.makedirs(directory, exist_ok=True)
+
+    def write(self, outcome):
+        path = os.path.join(self.directory, outcome.case.name + ".csv")
+        tmp = path + ".tmp"
+        np.savetxt(tmp, outcome.timeseries, delimiter=",", header=self.header, comments="", fmt="%.9g")
+        os.replace(tmp, path)
