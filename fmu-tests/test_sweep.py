@@ -18,6 +18,7 @@ ROOT = pathlib.Path(__file__).resolve().parent.parent
 FMU = ROOT / "target" / "fmu" / "TrainTrack.fmu"
 sys.path.insert(0, str(ROOT))
 from traintrack_sweep import StudyError, load_study, run_study  # noqa: E402
+from traintrack_sweep.study import check_study  # noqa: E402
 from traintrack_sweep.metrics import evaluate  # noqa: E402
 
 BODY_A, FRONT_R = "vehicle[1].body.a", "vehicle[1].wheelset[1].R"
@@ -59,6 +60,11 @@ output = "{BODY_A}"
 kind = "time_above"
 threshold = 0.01
 abs = true
+
+[[metrics]]
+output = "{FRONT_R}"
+kind = "min"
+within = {{ output = "train.x_front", min = 12.0, max = 18.0 }}
 """
 
 GRID = """
@@ -92,7 +98,7 @@ def write_study(tmp_path, cases_toml):
 def direct_run(case):
     """The oracle: the case simulated here with fmpy, without the sweep."""
     return simulate_fmu(str(FMU), start_time=0.0, stop_time=case.stop_time, output_interval=1e-3,
-                        start_values=case.params, output=[BODY_A, FRONT_R, "probe[1].w"])
+                        start_values=case.params, output=[BODY_A, FRONT_R, "probe[1].w", "train.x_front"])
 
 
 def fine_time_above(t, x, threshold, refine=1000):
@@ -122,6 +128,8 @@ def test_cluster_equals_serial_runs(client, tmp_path):
         assert row[f"peak({BODY_A})"] == np.max(np.abs(a))
         assert row[f"rms({BODY_A})"] == np.sqrt(np.mean(a ** 2))
         assert row[f"min({FRONT_R})"] == np.min(r[FRONT_R])
+        mid = (r["train.x_front"] >= 12.0) & (r["train.x_front"] <= 18.0)
+        assert mid.sum() > 10 and row[f"min({FRONT_R}; train.x_front in [12, 18])"] == np.min(r[FRONT_R][mid])
         above, bound = fine_time_above(t, np.abs(a), 0.01)
         assert above > 0.05 and row[f"time_above(|{BODY_A}|, 0.01)"] == pytest.approx(above, abs=bound)
         series = np.loadtxt(tmp_path / "ts" / f"{case.name}.csv", delimiter=",", skiprows=1)
@@ -237,3 +245,13 @@ def test_committed_paper_study_is_what_the_command_writes(tmp_path):
     v90 = next(c for c in study.cases if c.name == "v90_rigid_e200")
     assert v90.params["contact"] == 2 and v90.params["vehicles"] == 8
     assert v90.stop_time == pytest.approx((100.0 + 8 * 25.0) / 90.0 + 1.0, rel=1e-15)
+
+
+def test_sensitivity_example_is_a_valid_study():
+    study = load_study(ROOT / "studies" / "sensitivity.toml")
+    check_study(study)        # outputs and plot columns exist
+    assert len(study.cases) == 7 * 5
+    rigid = [c for c in study.cases if c.params["contact"] == 2]
+    assert len(rigid) == 7 and all("kH" not in c.params for c in rigid)
+    slowest = next(c for c in study.cases if c.name == "rigid_speed=30")
+    assert slowest.stop_time == 150.0 / 30.0 + 1.0

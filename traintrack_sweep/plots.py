@@ -1,5 +1,6 @@
 """Summary plots of a results table: a metric against a parameter, one curve per value of others."""
 
+import math
 import os
 import re
 
@@ -42,8 +43,10 @@ def _draw(plot, frame, directory):
 
 
 def _label(columns, values):
+    """`contact = 1, kH = 1.4e+07`; a column a case does not set (NaN, e.g. kH of rigid) is left out."""
     values = values if isinstance(values, tuple) else (values,)
-    return ", ".join(f"{c} = {v:g}" if isinstance(v, float) else f"{c} = {v}" for c, v in zip(columns, values))
+    return ", ".join(f"{c} = {v:g}" if isinstance(v, float) else f"{c} = {v}"
+                     for c, v in zip(columns, values) if not (isinstance(v, float) and math.isnan(v)))
 
 
 def _file_name(plot):

@@ -93,7 +93,14 @@ def _simulate(unzipdir, case, spec, messages):
 
 
 def _metric(metric, result):
-    return evaluate(metric.kind, result["time"], result[metric.output], metric.threshold, metric.absolute)
+    t, x = result["time"], result[metric.output]
+    if metric.within:
+        output, lo, hi = metric.within
+        inside = np.flatnonzero((result[output] >= lo) & (result[output] <= hi))
+        if inside.size == 0:
+            return float("nan")
+        t, x = t[inside[0]:inside[-1] + 1], x[inside[0]:inside[-1] + 1]
+    return evaluate(metric.kind, t, x, metric.threshold, metric.absolute)
 
 
 def _columns(result, outputs):

@@ -17,7 +17,8 @@ from .metrics import KINDS
 TOP_LEVEL_KEYS = {"fmu", "outputs", "timeseries", "simulation", "parameters", "grid", "cases",
                   "metrics", "plots"}
 SIMULATION_KEYS = {"output_interval", "stop_time", "travel", "settle"}
-METRIC_KEYS = {"output", "kind", "threshold", "abs", "name"}
+METRIC_KEYS = {"output", "kind", "threshold", "abs", "within", "name"}
+WITHIN_KEYS = {"output", "min", "max"}
 PLOT_KEYS = {"x", "y", "curves", "where", "logx", "logy", "name"}
 
 
@@ -31,16 +32,18 @@ class Metric:
     kind: str
     threshold: float = None
     absolute: bool = False
+    within: tuple = None    # (output, lo, hi): only the samples from the first to the last with lo <= output <= hi
     name: str = ""
 
     @property
     def column(self):
         if self.name:
             return self.name
-        signal = f"|{self.output}|" if self.absolute else self.output
-        if self.threshold is None:
-            return f"{self.kind}({signal})"
-        return f"{self.kind}({signal}, {self.threshold:g})"
+        args = [f"|{self.output}|" if self.absolute else self.output]
+        if self.threshold is not None:
+            args.append(f"{self.threshold:g}")
+        window = f"; {self.within[0]} in [{self.within[1]:g}, {self.within[2]:g}]" if self.within else ""
+        return f"{self.kind}({', '.join(args)}{window})"
 
 
 @dataclass(frozen=True)
@@ -74,7 +77,8 @@ class Study:
     @property
     def recorded(self):
         """Every output a run records: the declared ones, then those the metrics need, once each."""
-        return list(dict.fromkeys(self.outputs + [m.output for m in self.metrics]))
+        needed = [name for m in self.metrics for name in (m.output, *(m.within or ())[:1])]
+        return list(dict.fromkeys(self.outputs + needed))
 
 
 def fmu_digest(path):
@@ -216,7 +220,13 @@ def _metric(raw):
         raise StudyError(f"metric {kind!r} {'needs' if takes_threshold else 'takes no'} `threshold`")
     threshold = float(raw["threshold"]) if takes_threshold else None
     return Metric(_required(raw, "output", "[[metrics]]"), kind, threshold, bool(raw.get("abs", False)),
-                  raw.get("name", ""))
+                  _within(raw["within"]) if "within" in raw else None, raw.get("name", ""))
+
+
+def _within(raw):
+    _reject_unknown(raw, WITHIN_KEYS, "[[metrics]] within")
+    lo, hi = float(raw.get("min", -math.inf)), float(raw.get("max", math.inf))
+    return (_required(raw, "output", "[[metrics]] within"), lo, hi)
 
 
 def _plot(raw):
@@ -276,6 +286,9 @@ def _metric_table(m):
         table["threshold"] = m.threshold
     if m.absolute:
         table["abs"] = True
+    if m.within:
+        output, lo, hi = m.within
+        table["within"] = {"output": output, "min": lo, "max": hi}
     if m.name:
         table["name"] = m.name
     return table
