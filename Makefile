@@ -3,7 +3,7 @@ VENV := .venv
 PYTHON := $(VENV)/bin/python
 FMU := target/fmu/TrainTrack.fmu
 
-.PHONY: fmu test rust-test fmu-test run bench readme clean-venv
+.PHONY: fmu test rust-test fmu-test run sweep bench readme clean-venv
 
 fmu:
 	cargo build --release --lib --bins
@@ -27,6 +27,11 @@ fmu-test: fmu $(VENV)/.installed
 run: fmu $(VENV)/.installed
 	$(PYTHON) study/paper_study.py --fmu $(FMU) --out out
 	$(PYTHON) tools/publish_readme.py findings --out out
+
+# A parameter study on Dask (docs/sweep.md): make sweep [STUDY=studies/paper.toml] [WORKERS=2]
+STUDY := studies/sensitivity.toml
+sweep: fmu $(VENV)/.installed
+	$(PYTHON) -m traintrack_sweep $(STUDY) $(if $(WORKERS),--workers $(WORKERS))
 
 bench: fmu $(VENV)/.installed
 	cargo bench --bench performance | tee target/bench.md

@@ -3,7 +3,9 @@
 import io
 import logging
 import os
+import signal
 import tempfile
+import threading
 import zipfile
 from contextlib import contextmanager, nullcontext
 
@@ -96,9 +98,24 @@ def dask_client(workers=None, scheduler=None):
         return
     n = workers or os.cpu_count() or 1
     # One thread per process: a run is CPU-bound Python + FMU code, threads would only share a core.
-    with LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                      dashboard_address=None) as cluster, Client(cluster) as client:
+    with _ctrl_c_ignored():
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None)
+    with cluster, Client(cluster) as client:
         yield client
+
+
+@contextmanager
+def _ctrl_c_ignored():
+    """Ctrl-C reaches every process of the terminal's group: worker processes started while SIGINT
+    is ignored keep ignoring it (no tracebacks from them); this process handles it and closes them."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 def _ship_package(client):
