@@ -195,6 +195,9 @@ def test_interrupted_study_resumes_with_the_missing_cases(client, tmp_path):
     nothing = []
     run_study(study, path, client=client, progress=False, on_outcome=lambda *a: nothing.append(a))
     assert nothing == []
+    # Reproducible: the resumed table is the table of one uninterrupted run, wall times aside.
+    fresh = run_study(study, tmp_path / "fresh.parquet", client=client, progress=False)
+    pd.testing.assert_frame_equal(table.drop(columns="wall_s"), fresh.drop(columns="wall_s"))
 
 
 def test_metrics_against_hand_answers():

@@ -77,7 +77,7 @@ def _run(client, todo, fmu_bytes, digest, spec, table, writer, on_outcome, progr
                 on_outcome(outcome, n, len(todo))
     finally:
         bar.close()
-        client.cancel(list(futures))
+        client.cancel([f for f in futures if not f.done()])    # interrupted: stop the queued runs
 
 
 def _outcome(future, case, key):
