@@ -9,20 +9,19 @@ All variable names are looked up in the FMU's modelDescription (no value referen
 
 import argparse
 import os
-import shutil
 import sys
-import tempfile
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+STUDY_DIR = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, STUDY_DIR)
+sys.path.insert(0, os.path.dirname(STUDY_DIR))     # the repository root: traintrack_sweep
 
-from fmpy import extract, read_model_description, simulate_fmu  # noqa: E402
+from fmpy import read_model_description  # noqa: E402
 
-
+import traintrack_sweep as sweep  # noqa: E402
 from model import HERTZ, RIGID, Model, keep_description  # noqa: E402
 
 
@@ -169,23 +168,6 @@ def start_values(cfg, run):
             "probe[1].x": 0.25 * L, "probe[2].x": 0.5 * L, "probe[3].x": 0.75 * L}
 
 
-def _worker(args):
-    unzipdir, md_path, cfg, run, outputs, csv_dir, units = args
-    md = read_model_description(md_path)
-    outputs = list(run.outputs or outputs)
-    t0 = time.perf_counter()
-    res = simulate_fmu(unzipdir, validate=False, model_description=md, start_time=0.0,
-                       stop_time=run.stop_time, output_interval=run.output_interval,
-                       start_values=start_values(cfg, run), output=outputs)
-    sim_s = time.perf_counter() - t0
-    cols = ["time"] + outputs
-    data = np.column_stack([np.asarray(res[c], dtype=float) for c in cols])
-    header = ",".join(f"{c} [{units.get(c) or '1'}]" for c in cols)
-    np.savetxt(os.path.join(csv_dir, run.name + ".csv"), data, delimiter=",", header=header,
-               comments="", fmt="%.9g")
-    return run.name, cols, data, sim_s, time.perf_counter() - t0
-
-
 class Result:
     """One run's recorded outputs: r['probe[1].a'] -> ndarray."""
 
@@ -205,41 +187,59 @@ class Result:
         return self["time"]
 
 
+# Scalar summaries of each run in the sweep's table (out/sweep/runs.parquet); the report reads the
+# time series, these are for a quick look and for the sweep's plot.
+PAPER_METRICS = [sweep.Metric("vehicle[1].body.a", "peak"), sweep.Metric("vehicle[1].body.a", "rms"),
+                 sweep.Metric("vehicle[1].wheelset[1].P", "peak"), sweep.Metric("vehicle[1].wheelset[1].R", "min"),
+                 sweep.Metric("vehicle[1].wheelset[1].contact", "liftoff")]
+PAPER_PLOTS = [sweep.Plot(x="speed", y="peak(vehicle[1].body.a)", curves=("contact", "kH"),
+                          where={"track.elements": FULL.elements})]
+
+
+def sweep_study(cfg, fmu):
+    """scenarios(cfg) as a traintrack_sweep study: every run's start values, stop time, and its own
+    output interval and outputs where they differ from the study's (the section-end runs)."""
+    md = read_model_description(fmu)
+    cases = [sweep.Case(r.name, start_values(cfg, r), r.stop_time,
+                        r.output_interval if r.output_interval != cfg.output_interval else None,
+                        tuple(r.outputs) if r.outputs else None)
+             for r in scenarios(cfg)]
+    plots = PAPER_PLOTS if cfg.name == FULL.name else []
+    return sweep.Study(fmu=fmu, cases=cases, output_interval=cfg.output_interval,
+                       outputs=output_names(md, cfg.vehicles), metrics=PAPER_METRICS, timeseries=True,
+                       plots=plots)
+
+
 def run_all(cfg, fmu, out, jobs):
+    """Runs scenarios(cfg) through traintrack_sweep on a LocalCluster of `jobs` workers; the time
+    series go to out/csv/<run>.csv, the sweep's table and plot to out/sweep/."""
     if cfg.model is None:
         cfg = cfg.with_model(Model.load(fmu, out))
-    csv_dir = os.path.join(out, "csv")
-    os.makedirs(csv_dir, exist_ok=True)
-    md = read_model_description(fmu)
-    units = {v.name: v.unit for v in md.modelVariables}
-    units["time"] = "s"
-    outputs = output_names(md, cfg.vehicles)
-    runs = scenarios(cfg)
-    tmp = tempfile.mkdtemp(prefix="traintrack_study_")
-    unzipdir = extract(fmu, unzipdir=os.path.join(tmp, "fmu"))
-    md_path = os.path.join(unzipdir, "modelDescription.xml")
+    study = sweep_study(cfg, fmu)
+    by_name = {r.name: r for r in scenarios(cfg)}
+    cases = {c.name: c for c in study.cases}
     results = {}
     t_start = time.perf_counter()
-    print(f"[study] {cfg.name}: {len(runs)} runs, {len(outputs)} outputs each (kink runs: 5), "
-          f"output interval {cfg.output_interval:g} s (kink runs: every step), {jobs} parallel job(s)",
-          flush=True)
-    try:
-        tasks = [(unzipdir, md_path, cfg, r, outputs, csv_dir, units) for r in runs]
-        by_name = {r.name: r for r in runs}
-        done = 0
-        with ProcessPoolExecutor(max_workers=jobs) as ex:
-            futs = [ex.submit(_worker, a) for a in tasks]
-            for f in as_completed(futs):
-                name, cols, data, sim_s, tot_s = f.result()
-                done += 1
-                results[name] = Result(by_name[name], cols, data)
-                r = by_name[name]
-                print(f"[study] run {done}/{len(runs)} {name}: v={r.speed:g} m/s, {r.label}, "
-                      f"{r.elements} elements, dt={r.dt:g} s, t_stop={r.stop_time:.3f} s: "
-                      f"{sim_s:.1f} s simulate + {tot_s - sim_s:.1f} s CSV "
-                      f"(elapsed {time.perf_counter() - t_start:.0f} s)", flush=True)
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
+    print(f"[study] {cfg.name}: {len(study.cases)} runs, {len(study.recorded)} outputs each "
+          f"(section-end runs: {len(study.recorded_for(study.cases[-1]))}), output interval "
+          f"{cfg.output_interval:g} s (section-end runs: every step), {jobs} Dask worker(s)", flush=True)
+
+    def collect(outcome, done, total):
+        r = by_name[outcome.case.name]
+        if outcome.status == "ok":
+            columns = ["time"] + study.recorded_for(cases[r.name])
+            results[r.name] = Result(r, columns, outcome.timeseries)
+        print(f"[study] run {done}/{total} {r.name}: v={r.speed:g} m/s, {r.label}, "
+              f"{r.elements} elements, dt={r.dt:g} s, t_stop={r.stop_time:.3f} s: {outcome.status}, "
+              f"{outcome.wall_s:.1f} s simulate (elapsed {time.perf_counter() - t_start:.0f} s)", flush=True)
+
+    table = sweep.run_study(study, os.path.join(out, "sweep", "runs.parquet"), workers=jobs, resume=False,
+                            timeseries_dir=os.path.join(out, "csv"), on_outcome=collect, progress=False)
+    failed = table[table["status"] != "ok"]
+    if len(failed):
+        raise SystemExit("[study] failed runs:\n" + "\n".join(f"  {c}: {e}" for c, e in
+                                                              zip(failed["case"], failed["error"])))
+    sweep.draw_plots(study, table, os.path.join(out, "sweep"))
     return results, time.perf_counter() - t_start
 
 
@@ -254,10 +254,22 @@ def load_csv(cfg, out):
     return results
 
 
+def write_study_file(cfg, fmu, path):
+    quick = " --quick" if cfg is QUICK else ""
+    command = f"study/paper_study.py --fmu target/fmu/TrainTrack.fmu{quick} --write-study studies/{os.path.basename(path)}"
+    header = (f"# The paper study ({cfg.name} set), generated by\n#   {command}\n"
+              "# Do not edit: scenarios() in study/paper_study.py is the one list of cases\n"
+              "# (fmu-tests/test_sweep.py checks that studies/paper.toml is what it writes).\n\n")
+    sweep.write_study(sweep_study(cfg, fmu), path, header)
+    print(f"[study] wrote {path}", flush=True)
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--fmu", required=True, help="path to TrainTrack.fmu")
-    p.add_argument("--out", required=True, help="output directory")
+    p.add_argument("--out", help="output directory (needed unless --write-study)")
+    p.add_argument("--write-study", metavar="FILE",
+                   help="write the study as a traintrack_sweep study file and exit (studies/paper.toml)")
     p.add_argument("--quick", action="store_true", help="tiny scenario for the tests (seconds)")
     p.add_argument("--from-csv", action="store_true",
                    help="do not simulate: re-analyse the CSVs of an earlier run in DIR/csv")
@@ -266,6 +278,11 @@ def main(argv=None):
     a = p.parse_args(argv)
     if not a.from_csv and not os.path.isfile(a.fmu):
         p.error(f"FMU not found: {a.fmu} (build it with `make fmu`)")
+    if a.write_study:
+        write_study_file((QUICK if a.quick else FULL).with_model(Model.load(a.fmu, None)), a.fmu, a.write_study)
+        return 0
+    if not a.out:
+        p.error("--out is required")
     os.makedirs(a.out, exist_ok=True)
     if not a.from_csv:
         keep_description(a.fmu, a.out)
