@@ -244,10 +244,13 @@ def test_committed_paper_study_is_what_the_command_writes(tmp_path):
         "studies/paper.toml is stale: run study/paper_study.py --fmu target/fmu/TrainTrack.fmu " \
         "--write-study studies/paper.toml"
     study = load_study(committed)
-    assert len(study.cases) == 14
+    assert len(study.cases) == 32
     v90 = next(c for c in study.cases if c.name == "v90_rigid_e200")
     assert v90.params["contact"] == 2 and v90.params["vehicles"] == 8
     assert v90.stop_time == pytest.approx((100.0 + 8 * 25.0) / 90.0 + 1.0, rel=1e-15)
+    # A section-end run records its own outputs at every step of its own dt.
+    kink = next(c for c in study.cases if c.name.startswith("kink_v90") and c.params["solver.dt"] == 5e-5)
+    assert kink.output_interval == 5e-5 and "vehicle[1].wheelset[4].P" in kink.outputs
 
 
 def test_sensitivity_example_is_a_valid_study():
