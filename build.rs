@@ -172,7 +172,11 @@ fn write_units(d: &Description, x: &mut String) {
     x.push_str("  <UnitDefinitions>\n");
     for u in &d.units {
         let base: String = u.base.iter().map(|(k, v)| format!(" {k}=\"{v}\"")).collect();
-        writeln!(x, "    <Unit name=\"{}\">\n      <BaseUnit{base}/>", xml_escape(&u.name)).unwrap();
+        // N/m^1.5 has a fractional exponent of m, which BaseUnit cannot express: no BaseUnit then.
+        writeln!(x, "    <Unit name=\"{}\">", xml_escape(&u.name)).unwrap();
+        if !u.base.is_empty() {
+            writeln!(x, "      <BaseUnit{base}/>").unwrap();
+        }
         for du in &u.display {
             writeln!(x, "      <DisplayUnit name=\"{}\" factor=\"{}\"/>", xml_escape(&du.name), du.factor).unwrap();
         }

@@ -31,6 +31,7 @@ pub enum Param {
     Speed,
     Contact,
     KH,
+    CH,
     Vehicles,
     X0,
     TrackLength,
@@ -141,6 +142,7 @@ fn real_field(c: &mut Config, p: Param) -> Option<&mut f64> {
     Some(match p {
         Param::Speed => &mut c.speed,
         Param::KH => &mut c.kh,
+        Param::CH => &mut c.ch,
         Param::X0 => &mut c.x0,
         Param::TrackLength => &mut c.track.length,
         Param::TrackEI => &mut c.track.ei,

@@ -42,7 +42,7 @@ fn parameter_start_values_equal_the_defaults_the_binary_uses() {
         assert_eq!(value_reference(name), Some(vr), "{name}");
         checked += 1;
     }
-    assert_eq!(checked, 31, "every parameter of interface.md and model.md section 3");
+    assert_eq!(checked, 32, "every parameter of interface.md and model.md section 3");
 }
 
 #[test]

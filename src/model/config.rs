@@ -10,6 +10,10 @@ use serde::{Deserialize, Serialize};
 
 include!(concat!(env!("OUT_DIR"), "/limits.rs"));
 
+/// C_H = 2 / G^(3/2) with G = 4.57 R^-0.149 1e-8 m/N^(2/3) for a conical tread (model.md 4),
+/// wheel radius R = 0.43 m: G = 5.16e-8, C_H = 1.695e11 N/m^1.5 per wheelset.
+pub const DEFAULT_CH: f64 = 1.695e11;
+
 /// Longest compliant section, m: with at most MAX_ELEMENTS elements, longer ones would give
 /// elements of over 10 m, far too coarse for a beam whose deflection decays within a few metres.
 pub const MAX_TRACK_LENGTH: f64 = 1e5;
@@ -122,6 +126,8 @@ pub struct Config {
     pub contact: ContactModel,
     /// Linear Hertz stiffness kH, N/m.
     pub kh: f64,
+    /// Nonlinear Hertz constant C_H per wheelset, N/m^1.5 (contact = nonlinear Hertz).
+    pub ch: f64,
     /// Number of vehicles N_v (0 = bare track).
     pub vehicles: usize,
     /// Train front position at t = 0, m.
@@ -144,6 +150,7 @@ impl Default for Config {
             speed: 30.0,
             contact: ContactModel::TwoWayHertz,
             kh: 1.4e8,
+            ch: DEFAULT_CH,
             vehicles: 8,
             x0: 0.0,
             track: TrackConfig::default(),
@@ -186,7 +193,7 @@ impl Config {
 
     /// The contact law these parameters choose, or why it cannot run.
     pub fn contact_law(&self) -> Result<ContactLaw, ConfigError> {
-        ContactLaw::new(self.contact, self.kh)
+        ContactLaw::new(self.contact, self.kh, self.ch)
     }
 
     fn validate_stability(&self, law: ContactLaw) -> Result<(), ConfigError> {
@@ -264,6 +271,13 @@ mod tests {
     use super::*;
 
     #[test]
+    fn the_default_hertz_constant_follows_the_model_md_formula() {
+        let g = 4.57 * 0.43_f64.powf(-0.149) * 1e-8;
+        let ch = 2.0 / g.powf(1.5);
+        assert!((ch / DEFAULT_CH - 1.0).abs() < 1e-3, "C_H = {ch:e}");
+    }
+
+    #[test]
     fn defaults_are_valid_and_axle_load_matches_model_md() {
         let c = Config::default();
         c.validate().unwrap();
@@ -292,9 +306,9 @@ mod tests {
         let mut c = Config::default();
         c.gravity = 0.0;
         assert_eq!(c.validate().unwrap_err().field, "g", "fields carry the FMU's variable names");
-        let mut c = Config::default();
-        c.contact = ContactModel::OneWayHertz;
-        assert!(c.validate().unwrap_err().to_string().contains("not implemented"));
+        let mut c = Config { contact: ContactModel::NonlinearHertz, ..Config::default() };
+        c.ch = -1.0;
+        assert_eq!(c.validate().unwrap_err().field, "CH");
         let mut c = Config { contact: ContactModel::Rigid, speed: 200.0, ..Config::default() };
         c.solver.dt = 5e-3;
         let e = c.validate().unwrap_err();

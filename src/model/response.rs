@@ -112,7 +112,8 @@ pub fn energy(sys: &System, s: &State) -> f64 {
     let mut loads = 0.0;
     for j in 0..sys.train.axles() {
         let w = track_point(sys, s, sys.train.axle_position(j, s.motion.x_front)).w;
-        loads += sys.law.energy(s.x[Axle::new(j).dof()], w) - sys.train.axle_load * w;
+        let q = sys.train.axle_load;
+        loads += sys.law.energy(s.x[Axle::new(j).dof()] - w, q) - q * w;
     }
     for (shape, f) in sys.moving_loads(s.motion.x_front) {
         loads -= f * shape.interpolate(&s.q);

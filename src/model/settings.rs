@@ -47,7 +47,8 @@ pub struct SolverSettings {
     /// Default 30.
     pub contact_iterations: usize,
     /// Convergence of that iteration: change of a contact force, relative to the axle load.
-    /// Default 1e-10.
+    /// Default 1e-12: the iterations after the first reuse the factored matrices (chord steps), so
+    /// a tight tolerance costs little.
     pub contact_tolerance: f64,
 }
 
@@ -63,7 +64,7 @@ impl Default for SolverSettings {
             max_substeps_per_call: 1_000_000,
             flush_below: 1e-150,
             contact_iterations: 30,
-            contact_tolerance: 1e-10,
+            contact_tolerance: 1e-12,
         }
     }
 }

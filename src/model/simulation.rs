@@ -9,7 +9,7 @@
 use super::config::Config;
 use super::contact::{ContactLaw, ContactSet};
 use super::response::{self, BodyResponse, TrackPoint, VehicleResponse, WheelsetResponse};
-use super::solver::{SetupError, Steppers};
+use super::solver::{SetupError, StepFailure, Steppers};
 use super::state::{Bounded, Clock, OutOfBounds, State};
 use super::vehicle::DOFS;
 use super::system::System;
@@ -27,6 +27,8 @@ pub enum StepError {
     NonFinite { time: f64 },
     /// The linear system of the step is singular (data far outside the physical range).
     Singular { time: f64, what: String },
+    /// The contact law's iteration did not converge, not even in substeps.
+    NotConverged { time: f64, axle: usize, cause: String },
     /// A response left the physical bounds at time t: the integration has diverged.
     Diverged { time: f64, quantity: String, value: f64, bound: f64, cause: String },
 }
@@ -44,6 +46,9 @@ impl fmt::Display for StepError {
             ),
             Self::NonFinite { time } => write!(f, "the solution became non-finite at t = {} s", number(*time)),
             Self::Singular { time, what } => write!(f, "singular step system at t = {} s: {what}", number(*time)),
+            Self::NotConverged { time, axle, cause } => {
+                write!(f, "the contact law did not converge at t = {} s at axle {} (also in {SUBSTEPS} substeps): {cause}", number(*time), axle + 1)
+            }
             Self::Diverged { time, quantity, value, bound, cause } => write!(
                 f,
                 "the response diverged at t = {} s: {quantity} reached {}, beyond the physical bound {}; likely cause: {cause}",
@@ -56,6 +61,9 @@ impl fmt::Display for StepError {
 }
 
 impl std::error::Error for StepError {}
+
+/// A step whose contact iteration does not converge is retried as this many substeps.
+const SUBSTEPS: u32 = 4;
 
 #[derive(Clone, Debug)]
 pub struct Simulation {
@@ -70,7 +78,7 @@ pub struct Simulation {
 impl Simulation {
     pub fn new(config: &Config) -> Result<Self, ConfigError> {
         let system = System::new(config)?;
-        let mut contacts = ContactSet::new(system.law, system.train.axles());
+        let mut contacts = ContactSet::new(system.law, system.train.axles(), system.train.axle_load);
         let state = State::at_rest(&system, &mut contacts);
         let steppers = Steppers::new(&system).map_err(|e| setup_error(config, e))?;
         Ok(Self { saved: state.clone(), system, state, contacts, steppers })
@@ -128,16 +136,13 @@ impl Simulation {
         Ok(())
     }
 
-    /// One internal step of length h: the train's motion, the contact set, then the solver.
+    /// One internal step of length h: the train's motion, the contact set, then the solver. A step
+    /// whose contact iteration does not converge is retried as shorter substeps.
     fn advance(&mut self, h: f64) -> Result<(), StepError> {
         let time = self.time() + h;
-        let motion = self.state.motion.advanced(h);
-        self.contacts.update(&self.system.track, &self.system.train, &motion);
-        self.steppers.advance(&self.system, h, &self.contacts, &mut self.state).map_err(|what| StepError::Singular { time, what })?;
-        self.state.motion = motion;
-        self.state.flush_tiny(self.system.config.solver.flush_below);
-        for (flag, contact) in self.state.in_contact.iter_mut().zip(&self.contacts.axles) {
-            *flag = contact.in_contact;
+        match self.solve_step(h) {
+            Err(StepFailure::NotConverged { .. }) => self.substeps(h, time)?,
+            other => other.map_err(|e| self.failure(time, e))?,
         }
         if !self.state.is_finite() {
             return Err(StepError::NonFinite { time });
@@ -145,6 +150,43 @@ impl Simulation {
         match self.state.beyond_bounds(&self.system) {
             Some(out) => Err(self.diverged(time, out)),
             None => Ok(()),
+        }
+    }
+
+    /// SUBSTEPS steps of h / SUBSTEPS (from the state at the start of the step, which a failed
+    /// solve leaves untouched).
+    fn substeps(&mut self, h: f64, time: f64) -> Result<(), StepError> {
+        for _ in 0..SUBSTEPS {
+            self.solve_step(h / SUBSTEPS as f64).map_err(|e| self.failure(time, e))?;
+        }
+        Ok(())
+    }
+
+    fn solve_step(&mut self, h: f64) -> Result<(), StepFailure> {
+        let motion = self.state.motion.advanced(h);
+        let (sys, state) = (&self.system, &mut self.state);
+        self.contacts.update(&sys.track, &sys.train, &motion, &state.in_contact, &state.p);
+        self.steppers.advance(sys, h, &mut self.contacts, state)?;
+        state.motion = motion;
+        state.flush_tiny(sys.config.solver.flush_below);
+        for (flag, contact) in state.in_contact.iter_mut().zip(&self.contacts.axles) {
+            *flag = contact.in_contact;
+        }
+        Ok(())
+    }
+
+    fn failure(&self, time: f64, e: StepFailure) -> StepError {
+        match e {
+            StepFailure::NotConverged { axle } => StepError::NotConverged {
+                time,
+                axle,
+                cause: format!(
+                    "the contact state keeps changing within the step ({}); likely cause: a wheel bouncing on the rail faster than solver.dt = {} s resolves (use a shorter step)",
+                    self.system.law.describe(),
+                    number(self.system.config.solver.dt)
+                ),
+            },
+            other => StepError::Singular { time, what: other.to_string() },
         }
     }
 
@@ -159,7 +201,9 @@ impl Simulation {
         let dt = sys.config.solver.dt;
         let cause = match sys.law {
             ContactLaw::Rigid => format!("solver.dt = {} s is too long for the moving rigid constraint at {} m/s (use a shorter step)", number(dt), number(self.state.motion.speed)),
-            ContactLaw::TwoWayHertz { kh } => format!("the data are far outside the physical range (kH = {} N/m, solver.dt = {} s)", number(kh), number(dt)),
+            ContactLaw::TwoWayHertz { .. } | ContactLaw::OneWayHertz { .. } | ContactLaw::NonlinearHertz { .. } => {
+                format!("the data are far outside the physical range ({}, solver.dt = {} s)", sys.law.describe(), number(dt))
+            }
         };
         StepError::Diverged { time, quantity: format!("{quantity} [{unit}]"), value, bound: out.bound, cause }
     }

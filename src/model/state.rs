@@ -60,7 +60,8 @@ impl State {
         let n = sys.track.dofs();
         let nx = DOFS * sys.train.vehicles;
         let motion = TrainMotion::start(sys.config.x0, sys.config.speed);
-        contacts.update(&sys.track, &sys.train, &motion);
+        let axles = sys.train.axles();
+        contacts.update(&sys.track, &sys.train, &motion, &vec![true; axles], &vec![0.0; axles]);
         let mut state = State {
             clock: Clock::default(),
             motion,
@@ -70,7 +71,7 @@ impl State {
             x: vec![0.0; nx],
             xd: vec![0.0; nx],
             xdd: vec![0.0; nx],
-            p: vec![0.0; sys.train.axles()],
+            p: vec![0.0; axles],
             in_contact: contacts.axles.iter().map(|a| a.in_contact).collect(),
         };
         initial_accelerations(sys, contacts, &mut state);

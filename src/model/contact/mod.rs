@@ -23,9 +23,9 @@ use super::newmark::Newmark;
 use super::rail::{AtWheel, RailMotion};
 use super::track::{Shape, Track};
 use super::train::{Axle, Train, TrainMotion};
-use super::validation::{number, positive, reject, ConfigError};
+use super::validation::{number, positive, ConfigError};
 use super::vehicle::{VehicleMatrices, Vector10, WHEELSETS};
-use hertz::HertzCoupling;
+use hertz::SpringCoupling;
 use nalgebra::{SMatrix, SVector};
 use rigid::RigidCoupling;
 use serde::{Deserialize, Serialize};
@@ -59,67 +59,138 @@ impl ContactModel {
     }
 }
 
-/// A contact law the model runs.
+/// A contact law the model runs. δ = V - W - r is the compression of the contact beyond its
+/// static value (V the wheelset, W the rail, r the irregularity, all positive down).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum ContactLaw {
-    /// P = kH (V - W - r): a linear spring that also carries tension, so a wheel never lifts off.
+    /// P = kH δ: a linear spring that also carries tension, so a wheel never lifts off.
     TwoWayHertz { kh: f64 },
     /// V = W + r on the compliant section and V = r on rigid ground; P is the constraint force.
     Rigid,
+    /// R = max(0, Q + kH δ): a linear spring that carries no tension; the wheel lifts off when R
+    /// would be negative and then flies (P = -Q) until it lands.
+    OneWayHertz { kh: f64 },
+    /// R = C_H max(0, δ0 + δ)^(3/2) with δ0 = (Q / C_H)^(2/3): Hertz's law, one-way.
+    NonlinearHertz { ch: f64 },
+}
+
+/// A spring law linearised at one wheel for one iteration of a step: P = offset + stiffness δ.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Spring {
+    pub stiffness: f64,
+    pub offset: f64,
 }
 
 impl ContactLaw {
-    /// The law of a model with stiffness kH, or why it cannot run.
-    pub fn new(model: ContactModel, kh: f64) -> Result<Self, ConfigError> {
+    /// The law of a model with linear stiffness kH and Hertz constant C_H, or why it cannot run.
+    pub fn new(model: ContactModel, kh: f64, ch: f64) -> Result<Self, ConfigError> {
         positive("kH", kh)?;
-        match model {
-            ContactModel::TwoWayHertz => Ok(Self::TwoWayHertz { kh }),
-            ContactModel::Rigid => Ok(Self::Rigid),
-            ContactModel::OneWayHertz | ContactModel::NonlinearHertz => Err(reject(
-                "contact",
-                format!("{} ({})", model as i32, model.name()),
-                "1 (two-way Hertz) or 2 (rigid); the one-way and nonlinear laws are not implemented yet",
-            )),
+        positive("CH", ch)?;
+        Ok(match model {
+            ContactModel::TwoWayHertz => Self::TwoWayHertz { kh },
+            ContactModel::Rigid => Self::Rigid,
+            ContactModel::OneWayHertz => Self::OneWayHertz { kh },
+            ContactModel::NonlinearHertz => Self::NonlinearHertz { ch },
+        })
+    }
+
+    /// Whether the law holds the wheels to the rail (a constraint) instead of acting as a spring.
+    pub fn is_constraint(self) -> bool {
+        match self {
+            Self::Rigid => true,
+            Self::TwoWayHertz { .. } | Self::OneWayHertz { .. } | Self::NonlinearHertz { .. } => false,
         }
     }
 
-    /// Whether a wheel with this law touches the rail. Both laws hold every wheel to the rail
-    /// (the two-way spring carries tension, the constraint is two-sided).
-    pub fn in_contact(self) -> bool {
+    /// The dynamic contact force P = R - Q at compression δ under an axle load Q.
+    pub fn force(self, delta: f64, q: f64) -> f64 {
+        match self {
+            Self::TwoWayHertz { kh } => kh * delta,
+            Self::OneWayHertz { kh } => (q + kh * delta).max(0.0) - q,
+            Self::NonlinearHertz { ch } => ch * (static_compression(ch, q) + delta).max(0.0).powf(1.5) - q,
+            Self::Rigid => 0.0,
+        }
+    }
+
+    /// Whether a wheel at compression δ touches the rail.
+    pub fn touches(self, delta: f64, q: f64) -> bool {
         match self {
             Self::TwoWayHertz { .. } | Self::Rigid => true,
+            Self::OneWayHertz { kh } => q + kh * delta > 0.0,
+            Self::NonlinearHertz { ch } => static_compression(ch, q) + delta > 0.0,
+        }
+    }
+
+    /// The law linearised at compression δ̂ (Newton's tangent; the active branch for the
+    /// piecewise-linear laws).
+    pub fn spring(self, delta: f64, q: f64) -> Spring {
+        let free = Spring { stiffness: 0.0, offset: -q };
+        match self {
+            Self::TwoWayHertz { kh } => Spring { stiffness: kh, offset: 0.0 },
+            Self::OneWayHertz { kh } if self.touches(delta, q) => Spring { stiffness: kh, offset: 0.0 },
+            Self::NonlinearHertz { ch } if self.touches(delta, q) => {
+                let squeeze = static_compression(ch, q) + delta;
+                let stiffness = 1.5 * ch * squeeze.sqrt();
+                Spring { stiffness, offset: self.force(delta, q) - stiffness * delta }
+            }
+            Self::OneWayHertz { .. } | Self::NonlinearHertz { .. } => free,
+            Self::Rigid => Spring::default(),
+        }
+    }
+
+    /// The compression a wheel had at the end of the previous step, from its contact force P
+    /// (exact where the law is invertible; a wheel in flight is taken just off the rail).
+    pub fn compression_of(self, p: f64, in_contact: bool, q: f64) -> f64 {
+        match self {
+            Self::TwoWayHertz { kh } | Self::OneWayHertz { kh } => if in_contact { p / kh } else { -q / kh },
+            Self::NonlinearHertz { ch } => {
+                let d0 = static_compression(ch, q);
+                if in_contact { ((p + q).max(0.0) / ch).powf(2.0 / 3.0) - d0 } else { -d0 }
+            }
+            Self::Rigid => 0.0,
         }
     }
 
     /// Mass that moves with the rail under a wheel: the wheelset's when it is held to the rail.
     pub fn mass_on_rail(self, wheelset_mass: f64) -> f64 {
         match self {
-            Self::TwoWayHertz { .. } => 0.0,
             Self::Rigid => wheelset_mass,
+            Self::TwoWayHertz { .. } | Self::OneWayHertz { .. } | Self::NonlinearHertz { .. } => 0.0,
         }
     }
 
-    /// Elastic energy stored in the contact of a wheel at V over the rail at W.
-    pub fn energy(self, v: f64, w: f64) -> f64 {
+    /// Energy stored in the contact at compression δ beyond the static state: ∫₀^δ P dδ.
+    pub fn energy(self, delta: f64, q: f64) -> f64 {
         match self {
-            Self::TwoWayHertz { kh } => 0.5 * kh * (v - w) * (v - w),
+            Self::TwoWayHertz { kh } => 0.5 * kh * delta * delta,
+            Self::OneWayHertz { kh } => {
+                let lift = -q / kh;
+                if delta > lift { 0.5 * kh * delta * delta } else { 0.5 * kh * lift * lift - q * (delta - lift) }
+            }
+            Self::NonlinearHertz { ch } => {
+                let d0 = static_compression(ch, q);
+                let stored = |d: f64| 0.4 * ch * (d0 + d).max(0.0).powf(2.5) - q * d;
+                stored(delta.max(-d0)) - 0.4 * ch * d0.powf(2.5) - q * (delta - delta.max(-d0))
+            }
             Self::Rigid => 0.0,
-        }
-    }
-
-    /// The law prepared for one step length (everything that does not depend on the train's motion).
-    pub fn coupling(self, mats: &VehicleMatrices, nm: &Newmark) -> Result<Coupling, SingularVehicle> {
-        match self {
-            Self::TwoWayHertz { kh } => HertzCoupling::new(kh, mats, nm).map(Coupling::Hertz),
-            Self::Rigid => RigidCoupling::new(mats, nm).map(Coupling::Rigid),
         }
     }
 
     /// The longest internal step the law is stable with at this speed (None: no limit).
     pub fn max_stable_dt(self, speed: f64) -> Option<f64> {
         match self {
-            Self::TwoWayHertz { .. } => None,
+            Self::TwoWayHertz { .. } | Self::OneWayHertz { .. } | Self::NonlinearHertz { .. } => None,
             Self::Rigid => rigid::max_stable_dt(speed),
+        }
+    }
+
+    /// The law prepared for one step length (everything that does not depend on the train's motion
+    /// or on the wheels' linearisation).
+    pub fn coupling(self, mats: &VehicleMatrices, nm: &Newmark, vehicles: usize) -> Result<Coupling, SingularVehicle> {
+        if self.is_constraint() {
+            RigidCoupling::new(mats, nm).map(Coupling::Rigid)
+        } else {
+            SpringCoupling::new(mats, nm, vehicles).map(Coupling::Springs)
         }
     }
 
@@ -127,8 +198,15 @@ impl ContactLaw {
         match self {
             Self::TwoWayHertz { kh } => format!("two-way Hertz, kH = {} N/m", number(kh)),
             Self::Rigid => "rigid".into(),
+            Self::OneWayHertz { kh } => format!("one-way Hertz, kH = {} N/m", number(kh)),
+            Self::NonlinearHertz { ch } => format!("nonlinear Hertz, CH = {} N/m^1.5", number(ch)),
         }
     }
+}
+
+/// δ0 = (Q / C_H)^(2/3): the static compression of a Hertz contact under the axle load.
+pub fn static_compression(ch: f64, q: f64) -> f64 {
+    (q / ch).powf(2.0 / 3.0)
 }
 
 /// One axle during one step.
@@ -140,12 +218,18 @@ pub struct AxleContact {
     /// Shape functions under the wheel; None on rigid ground (off the compliant section).
     pub shape: Option<Shape>,
     pub in_contact: bool,
+    /// The law linearised at this wheel for the current iteration (unused by a constraint).
+    pub spring: Spring,
+    /// The irregularity along the wheel's path: r, its rate v r' and v² r'' + a r'.
+    pub irregularity: RailMotion,
 }
 
 /// Every axle's contact for one step, in train order, and the on-track ones in track order.
 #[derive(Clone, Debug)]
 pub struct ContactSet {
     pub law: ContactLaw,
+    /// Static load per axle Q, N.
+    pub axle_load: f64,
     /// The train's motion at the end of the step (the rail kinematics depend on it).
     pub motion: TrainMotion,
     pub axles: Vec<AxleContact>,
@@ -154,19 +238,23 @@ pub struct ContactSet {
 }
 
 impl ContactSet {
-    pub fn new(law: ContactLaw, axles: usize) -> Self {
-        Self { law, motion: TrainMotion::default(), axles: vec![AxleContact::default(); axles], on_track: Vec::with_capacity(axles) }
+    pub fn new(law: ContactLaw, axles: usize, axle_load: f64) -> Self {
+        Self { law, axle_load, motion: TrainMotion::default(), axles: vec![AxleContact::default(); axles], on_track: Vec::with_capacity(axles) }
     }
 
-    /// The set for a train whose motion at the end of the step is `motion`.
-    pub fn update(&mut self, track: &Track, train: &Train, motion: &TrainMotion) {
+    /// The set for a train whose motion at the end of the step is `motion`, each wheel linearised
+    /// where the previous step left it (its contact flag and force P).
+    pub fn update(&mut self, track: &Track, train: &Train, motion: &TrainMotion, in_contact: &[bool], p: &[f64]) {
         self.motion = *motion;
         self.on_track.clear();
+        let (law, q) = (self.law, self.axle_load);
         for (j, contact) in self.axles.iter_mut().enumerate() {
             let position = train.axle_position(j, motion.x_front);
             let shape = track.shape_at(position);
             let axle = Axle::new(j);
-            *contact = AxleContact { axle, position, shape, in_contact: self.law.in_contact() };
+            let delta = law.compression_of(p[j], in_contact[j], q);
+            let irregularity = RailMotion::default();
+            *contact = AxleContact { axle, position, shape, in_contact: law.touches(delta, q), spring: law.spring(delta, q), irregularity };
             if let Some(s) = shape {
                 self.on_track.push((axle, s));
             }
@@ -177,15 +265,54 @@ impl ContactSet {
     pub fn on_track(&self) -> impl Iterator<Item = (Axle, Shape)> + '_ {
         self.on_track.iter().copied()
     }
+
+    /// The springs of vehicle i's four wheels.
+    pub fn springs(&self, vehicle: usize) -> [Spring; WHEELSETS] {
+        std::array::from_fn(|w| self.axles[WHEELSETS * vehicle + w].spring)
+    }
+
+    /// Linearises the law at axle j's compression δ with its tangent (Newton), e.g. at the
+    /// predicted compression that starts a step.
+    pub fn linearise(&mut self, j: usize, delta: f64) {
+        let (law, q) = (self.law, self.axle_load);
+        let contact = &mut self.axles[j];
+        contact.in_contact = law.touches(delta, q);
+        contact.spring = law.spring(delta, q);
+    }
+
+    /// After a solve in which axle j's compression came out as δ: relinearise the law there.
+    /// The piecewise-linear laws take the branch the wheel is on (an active-set step). For the
+    /// nonlinear law, where the contact state holds, the stiffness is kept and only the offset
+    /// moves, so that the linearised force meets the law at δ (a chord step: the vehicles' and the
+    /// axle system's matrices stay factored); a wheel that lifts off or lands takes the tangent.
+    /// True when the iterate is consistent with the law (same contact state, and the linearised
+    /// force within `tolerance` of the law's force), so that no further iteration is needed for it.
+    pub fn relinearise(&mut self, j: usize, delta: f64, tolerance: f64) -> bool {
+        let (law, q) = (self.law, self.axle_load);
+        let contact = &mut self.axles[j];
+        let linearised = contact.spring.offset + contact.spring.stiffness * delta;
+        let touches = law.touches(delta, q);
+        let consistent_state = touches == contact.in_contact;
+        let consistent = consistent_state && (linearised - law.force(delta, q)).abs() <= tolerance * q;
+        contact.in_contact = touches;
+        contact.spring = match law {
+            ContactLaw::NonlinearHertz { .. } if consistent_state => {
+                let k = contact.spring.stiffness;
+                Spring { stiffness: k, offset: law.force(delta, q) - k * delta }
+            }
+            ContactLaw::NonlinearHertz { .. } | ContactLaw::TwoWayHertz { .. } | ContactLaw::OneWayHertz { .. } | ContactLaw::Rigid => law.spring(delta, q),
+        };
+        consistent
+    }
 }
 
 /// What the rail does under the four wheelsets of one vehicle during a step.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct RailUnderWheels {
-    pub on_track: [bool; WHEELSETS],
-    /// The rail under the wheels from the predicted track state (q*, q̇*, q̈* = 0).
+    /// The rail under the wheels from the predicted track state (q*, q̇*, q̈* = 0) and the
+    /// irregularity; on rigid ground the irregularity alone.
     pub predicted: [RailMotion; WHEELSETS],
-    /// The step's track increment under the wheels.
+    /// The step's track increment under the wheels (zero on rigid ground).
     pub increment: [AtWheel; WHEELSETS],
 }
 
@@ -226,7 +353,7 @@ pub struct VehicleStep {
 /// A contact law prepared for one step length.
 #[derive(Clone, Debug)]
 pub enum Coupling {
-    Hertz(HertzCoupling),
+    Springs(SpringCoupling),
     Rigid(RigidCoupling),
 }
 
@@ -235,26 +362,35 @@ pub enum Coupling {
 pub struct SingularVehicle;
 
 impl Coupling {
-    /// [T0, T1, T2]: P = p_known - (T0 u + T1 u' + T2 u''), for the train's motion in this step.
-    pub fn blocks(&self, nm: &Newmark, motion: &TrainMotion) -> [Matrix4; 3] {
+    /// Links vehicle i to the rail through its wheels' current springs (a constraint needs
+    /// nothing). True when its blocks changed (the axle system must be factored again).
+    pub fn link(&mut self, vehicle: usize, springs: &[Spring; WHEELSETS]) -> Result<bool, SingularVehicle> {
         match self {
-            Coupling::Hertz(c) => c.blocks(),
+            Coupling::Springs(c) => c.link(vehicle, springs),
+            Coupling::Rigid(_) => Ok(false),
+        }
+    }
+
+    /// [T0, T1, T2] of vehicle i: P = p_known - (T0 u + T1 u' + T2 u''), for the train's motion.
+    pub fn blocks(&self, vehicle: usize, nm: &Newmark, motion: &TrainMotion) -> [Matrix4; 3] {
+        match self {
+            Coupling::Springs(c) => c.blocks(vehicle),
             Coupling::Rigid(c) => c.blocks(nm, motion),
         }
     }
 
-    /// The vehicle's prediction and p_known, from its predictors (x*, ẋ*) and the predicted rail.
-    pub fn predict(&self, x: Vector10, v: Vector10, rail: &RailUnderWheels) -> VehiclePrediction {
+    /// Vehicle i's prediction and p_known, from its predictors (x*, ẋ*) and the predicted rail.
+    pub fn predict(&self, vehicle: usize, x: Vector10, v: Vector10, rail: &RailUnderWheels) -> VehiclePrediction {
         match self {
-            Coupling::Hertz(c) => c.predict(x, v, rail),
+            Coupling::Springs(c) => c.predict(vehicle, x, v, rail),
             Coupling::Rigid(c) => c.predict(x, v, rail),
         }
     }
 
-    /// The vehicle at the end of the step, once the track increment under it is known.
-    pub fn recover(&self, nm: &Newmark, motion: &TrainMotion, pred: &VehiclePrediction, rail: &RailUnderWheels) -> VehicleStep {
+    /// Vehicle i at the end of the step, once the track increment under it is known.
+    pub fn recover(&self, vehicle: usize, nm: &Newmark, motion: &TrainMotion, pred: &VehiclePrediction, rail: &RailUnderWheels) -> VehicleStep {
         match self {
-            Coupling::Hertz(c) => c.recover(nm, pred, rail),
+            Coupling::Springs(c) => c.recover(vehicle, nm, pred, rail),
             Coupling::Rigid(c) => c.recover(nm, motion, pred, rail),
         }
     }
@@ -270,19 +406,48 @@ mod tests {
             assert_eq!(ContactModel::from_index(m as i64), Some(m));
         }
         assert_eq!(ContactModel::from_index(0), None);
-        assert_eq!(ContactLaw::new(ContactModel::TwoWayHertz, 1.4e8), Ok(ContactLaw::TwoWayHertz { kh: 1.4e8 }));
-        assert_eq!(ContactLaw::new(ContactModel::Rigid, 1.4e8), Ok(ContactLaw::Rigid));
-        let e = ContactLaw::new(ContactModel::OneWayHertz, 1.4e8).unwrap_err();
-        assert_eq!(e.field, "contact");
-        assert!(e.to_string().contains("not implemented"), "{e}");
-        assert_eq!(ContactLaw::new(ContactModel::TwoWayHertz, -1.0).unwrap_err().field, "kH");
+        assert_eq!(ContactLaw::new(ContactModel::TwoWayHertz, 1.4e8, 1e11), Ok(ContactLaw::TwoWayHertz { kh: 1.4e8 }));
+        assert_eq!(ContactLaw::new(ContactModel::Rigid, 1.4e8, 1e11), Ok(ContactLaw::Rigid));
+        assert_eq!(ContactLaw::new(ContactModel::OneWayHertz, 1.4e8, 1e11), Ok(ContactLaw::OneWayHertz { kh: 1.4e8 }));
+        assert_eq!(ContactLaw::new(ContactModel::TwoWayHertz, -1.0, 1e11).unwrap_err().field, "kH");
+        assert_eq!(ContactLaw::new(ContactModel::NonlinearHertz, 1.4e8, 0.0).unwrap_err().field, "CH");
     }
 
     #[test]
-    fn a_spring_stores_half_k_delta_squared_and_a_constraint_nothing() {
-        assert_eq!(ContactLaw::TwoWayHertz { kh: 2.0 }.energy(3.0, 1.0), 4.0);
+    fn energies_are_the_integrals_of_the_forces() {
+        let q = 1.3e5;
+        for law in [ContactLaw::TwoWayHertz { kh: 1.4e8 }, ContactLaw::OneWayHertz { kh: 1.4e8 }, ContactLaw::NonlinearHertz { ch: 1.695e11 }] {
+            for delta in [-3e-3, -1e-3, -1e-4, 0.0, 2e-4, 1e-3] {
+                let n = 20_000;
+                let h = delta / n as f64;
+                let integral: f64 = (0..n).map(|i| law.force((i as f64 + 0.5) * h, q) * h).sum();
+                let e = law.energy(delta, q);
+                assert!((e - integral).abs() <= 1e-6 * (q * delta.abs()).max(1e-9), "{law:?} at {delta}: {e} vs {integral}");
+            }
+        }
         assert_eq!(ContactLaw::Rigid.energy(3.0, 1.0), 0.0);
         assert_eq!(ContactLaw::Rigid.mass_on_rail(1780.0), 1780.0);
         assert_eq!(ContactLaw::TwoWayHertz { kh: 2.0 }.mass_on_rail(1780.0), 0.0);
+    }
+
+    #[test]
+    fn one_way_laws_carry_no_tension_and_linearise_to_their_tangent() {
+        let q = 1.3e5;
+        let one_way = ContactLaw::OneWayHertz { kh: 1.4e8 };
+        assert_eq!(one_way.force(-1e-2, q), -q, "in flight R = 0");
+        assert!(!one_way.touches(-1e-2, q) && one_way.touches(-1e-4, q));
+        let hertz = ContactLaw::NonlinearHertz { ch: 1.695e11 };
+        assert!((hertz.force(0.0, q)).abs() < 1e-9 * q, "static compression carries Q");
+        let s = hertz.spring(1e-5, q);
+        let tangent = (hertz.force(1e-5 + 1e-9, q) - hertz.force(1e-5 - 1e-9, q)) / 2e-9;
+        assert!((s.stiffness - tangent).abs() < 1e-5 * tangent, "{} vs {tangent}", s.stiffness);
+        assert!((s.offset + s.stiffness * 1e-5 - hertz.force(1e-5, q)).abs() < 1e-9 * q);
+        // The linearisation at Q is about 2.4e9 N/m for these data (model.md 4).
+        let at_q = hertz.spring(0.0, q).stiffness;
+        assert!((at_q / 2.4e9 - 1.0).abs() < 0.05, "{at_q}");
+        for (p, touching) in [(2e4, true), (-q, false)] {
+            let d = hertz.compression_of(p, touching, q);
+            assert!((hertz.force(d, q) - p).abs() < 1e-6 * q, "{p}");
+        }
     }
 }

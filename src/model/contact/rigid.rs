@@ -96,12 +96,11 @@ impl RigidCoupling {
     }
 
     pub fn recover(&self, nm: &Newmark, motion: &TrainMotion, pred: &VehiclePrediction, rail: &RailUnderWheels) -> VehicleStep {
+        // Every wheel follows the rail: on rigid ground the increment is zero.
         let mut wheel = [Vector4::zeros(); 3];
-        for j in 0..WHEELSETS {
-            if rail.on_track[j] {
-                let full = rail.predicted[j].plus(RailMotion::of_increment(rail.increment[j], nm.a0, nm.a1, motion));
-                (wheel[0][j], wheel[1][j], wheel[2][j]) = (full.w, full.w_t, full.w_tt);
-            }
+        for (j, (predicted, increment)) in rail.predicted.iter().zip(&rail.increment).enumerate() {
+            let full = predicted.plus(RailMotion::of_increment(*increment, nm.a0, nm.a1, motion));
+            (wheel[0][j], wheel[1][j], wheel[2][j]) = (full.w, full.w_t, full.w_tt);
         }
         let [vw, vw_t, vw_tt] = wheel;
         let dr = pred.free.fixed_rows::<SPRUNG>(0) - self.a_rr_inv * (self.c_rv * vw_t + self.k_rv * vw);

@@ -1,29 +1,31 @@
 //! The fast step: a constant banded factorization of the track plus a small correction on the
 //! axles that are on the track.
 //!
-//! With the vehicles eliminated (see `contact`), the track equation of a Newmark step is
+//! With the vehicles eliminated (see `contact`), the track increment d of a Newmark step solves
 //!
-//!   (A + Φᵀ Z) q = b,   Z = T0 Φ + T1 Φ' + T2 Φ''
+//!   A d = b0 + Φᵀ g,   g = Q + P = Q + p_known - T u,   u = (Φ d, Φ' d, Φ'' d),
 //!
-//! where A is the constant banded track matrix, Φ (Φ', Φ'') holds the shape functions (and
-//! their x-derivatives) of the axles on the track, one sparse row of 4 entries each, and the
-//! T blocks couple the wheelsets of one vehicle. Woodbury's identity gives
+//! where A is the constant banded track matrix, b0 its load from the predictors (and any moving
+//! forces), Φ (Φ', Φ'') holds the shape functions (and their x-derivatives) of the axles on the
+//! track, one sparse row of 4 entries each, and the 4x4 blocks T of each vehicle come from the
+//! contact law. With z0 = A⁻¹ b0 and the flexibility F = [Φ; Φ'; Φ''] A⁻¹ Φᵀ,
 //!
-//!   z = A⁻¹ b,  (I + Z A⁻¹ Φᵀ) y = Z z,  q = A⁻¹ (b - Φᵀ y),
+//!   u = u0 + F g,  (I + T F) g = Q + p_known - T u0,  d = z0 + A⁻¹ Φᵀ g,
 //!
-//! so a step costs one banded solve and one dense solve of the size of the axles on the
-//! track. The entries of A⁻¹ needed in Z A⁻¹ Φᵀ, and the columns of A⁻¹ Φᵀ y, are read from a
-//! band of the inverse computed once; beyond that band A⁻¹ has decayed below 1e-17 of its
-//! diagonal (the Newmark matrix is dominated by a0 m M, so the beam's dynamic influence length
-//! is a few metres: about 7.5 m at dt = 1e-4 s).
-//! The one-way and nonlinear laws (a contact-state iteration) only change which axles enter
-//! the small system and their blocks: each iteration is a new small solve, not a new
-//! factorization.
+//! so a step costs one banded solve and one small banded solve on the axles on the track. The
+//! entries of A⁻¹ in F, and the columns of A⁻¹ Φᵀ g, are read from a band of the inverse computed
+//! once; beyond that band A⁻¹ has decayed below 1e-17 of its diagonal (the Newmark matrix is
+//! dominated by a0 m M, so the beam's dynamic influence length is a few metres: about 7.5 m at
+//! dt = 1e-4 s).
+//!
+//! A law that is not linear (one-way: which wheels touch; nonlinear: Hertz's tangent) is iterated
+//! within the step: each iteration relinks the vehicles whose springs changed and solves the small
+//! axle system again, with z0 and F unchanged. The track is never refactored.
 
-use super::SetupError;
+use super::{SetupError, StepFailure};
 use crate::model::banded::{BandLdlt, InverseBand};
 use crate::model::banded_lu::BandedLu;
-use crate::model::contact::{ContactSet, Coupling, Matrix4, RailUnderWheels, VehiclePrediction};
+use crate::model::contact::{ContactSet, Coupling, Matrix4, RailUnderWheels, VehiclePrediction, VehicleStep};
 use crate::model::newmark::Newmark;
 use crate::model::rail::{AtWheel, RailMotion};
 use crate::model::settings::SolverSettings;
@@ -31,7 +33,7 @@ use crate::model::state::State;
 use crate::model::system::System;
 use crate::model::track::Shape;
 use crate::model::train::{vehicle_axles, vehicle_dof, vehicle_dofs, Axle};
-use crate::model::vehicle::{Vector10, DOFS};
+use crate::model::vehicle::{wheelset_dof, Vector10, DOFS};
 
 #[derive(Clone, Debug)]
 pub struct FastStepper {
@@ -49,17 +51,23 @@ struct Workspace {
     /// Track predictors q*, q̇*.
     q_pred: Vec<f64>,
     v_pred: Vec<f64>,
-    rhs: Vec<f64>,
+    /// z0 = A⁻¹ b0, then the increment d.
     z: Vec<f64>,
+    /// u0 = (Φ z0, Φ' z0, Φ'' z0) at each on-track axle.
+    u0: Vec<AtWheel>,
     rails: Vec<RailUnderWheels>,
+    /// The vehicles' predictors (x*, ẋ*).
+    predictors: Vec<(Vector10, Vector10)>,
     vehicles: Vec<VehiclePrediction>,
-    /// The contact law's blocks [T0, T1, T2] for this step's train motion.
-    blocks: [Matrix4; 3],
+    /// Each vehicle's [T0, T1, T2] for this iteration.
+    blocks: Vec<[Matrix4; 3]>,
     /// [F0, F1, F2] = [Φ_l, Φ'_l, Φ''_l] A⁻¹ Φ_kᵀ for on-track axles l, k (row-major).
     flexibility: Vec<[f64; 3]>,
     /// For each on-track axle, the range of on-track axles within its band of A⁻¹.
     reach: Vec<(usize, usize)>,
-    small_rhs: Vec<f64>,
+    /// g = Q + P at each on-track axle.
+    g: Vec<f64>,
+    steps: Vec<VehicleStep>,
 }
 
 impl FastStepper {
@@ -70,19 +78,21 @@ impl FastStepper {
             return Err(SetupError::InverseTooLarge { width, dofs: factor.dim(), bytes, limit: max_inverse_bytes });
         }
         let inverse = factor.inverse_band(width);
-        let coupling = sys.law.coupling(&sys.vehicle, &nm).map_err(|_| SetupError::SingularVehicle)?;
         let (n, axles, vehicles) = (sys.track.dofs(), sys.train.axles(), sys.train.vehicles);
+        let coupling = sys.law.coupling(&sys.vehicle, &nm, vehicles).map_err(|_| SetupError::SingularVehicle)?;
         let ws = Workspace {
             q_pred: vec![0.0; n],
             v_pred: vec![0.0; n],
-            rhs: vec![0.0; n],
             z: vec![0.0; n],
+            u0: vec![AtWheel::default(); axles],
             rails: vec![RailUnderWheels::default(); vehicles],
+            predictors: vec![(Vector10::zeros(), Vector10::zeros()); vehicles],
             vehicles: vec![VehiclePrediction::default(); vehicles],
-            blocks: [Matrix4::zeros(); 3],
+            blocks: vec![[Matrix4::zeros(); 3]; vehicles],
             flexibility: vec![[0.0; 3]; axles * axles],
             reach: vec![(0, 0); axles],
-            small_rhs: vec![0.0; axles],
+            g: vec![0.0; axles],
+            steps: vec![VehicleStep::default(); vehicles],
         };
         Ok(Self { nm, coupling, factor, inverse, lu: BandedLu::with_capacity(axles), ws })
     }
@@ -92,74 +102,81 @@ impl FastStepper {
         self.inverse.bytes()
     }
 
-    /// One Newmark step of length nm.h to the contact set's instant.
-    pub fn advance(&mut self, sys: &System, contacts: &ContactSet, state: &mut State) -> Result<(), String> {
-        self.ws.blocks = self.coupling.blocks(&self.nm, &contacts.motion);
-        self.load_track(sys, contacts, state);
-        self.solve_track(contacts, state)?;
-        self.recover_vehicles(sys, contacts, state);
+    /// One Newmark step of length nm.h to the contact set's instant, the contact law iterated to
+    /// convergence; the contact set ends with the converged contact states.
+    pub fn advance(&mut self, sys: &System, contacts: &mut ContactSet, state: &mut State) -> Result<(), StepFailure> {
+        self.predict(sys, contacts, state);
+        self.start_at_prediction(contacts);
+        self.flexibility(&contacts.on_track);
+        let settings = &sys.config.solver;
+        let mut converged = false;
+        for iteration in 0..settings.contact_iterations {
+            let blocks_changed = self.link_vehicles(sys, contacts)?;
+            if iteration == 0 || blocks_changed {
+                self.factor_axles(contacts)?;
+            }
+            self.solve_axles(sys, contacts);
+            self.recover_vehicles(sys, contacts);
+            converged = self.relinearise(sys, contacts);
+            if converged {
+                break;
+            }
+        }
+        if !converged {
+            return Err(StepFailure::NotConverged { axle: self.worst_axle(contacts) });
+        }
+        self.finish(sys, contacts, state);
         Ok(())
     }
 
-    /// Predictors, the rail under the wheels, the vehicles' known forces and the track load b.
-    fn load_track(&mut self, sys: &System, contacts: &ContactSet, state: &State) {
+    /// Predictors of track and vehicles, z0 = A⁻¹ b0, u0 at the axles, the rail under the wheels.
+    fn predict(&mut self, sys: &System, contacts: &ContactSet, state: &State) {
         let (nm, ws) = (&self.nm, &mut self.ws);
         nm.predict_all(&state.q, &state.qd, &state.qdd, &mut ws.q_pred, &mut ws.v_pred);
-        sys.matrices.predicted_load(&ws.q_pred, &ws.v_pred, &mut ws.rhs);
+        sys.matrices.predicted_load(&ws.q_pred, &ws.v_pred, &mut ws.z);
+        for (s, f) in sys.moving_loads(contacts.motion.x_front) {
+            s.spread(f, &mut ws.z);
+        }
+        self.factor.solve_in_place(&mut ws.z);
         ws.rails.fill(RailUnderWheels::default());
-        for (axle, s) in contacts.on_track() {
-            let rail = &mut ws.rails[axle.vehicle];
-            rail.on_track[axle.wheelset] = true;
+        for contact in &contacts.axles {
+            ws.rails[contact.axle.vehicle].predicted[contact.axle.wheelset] = contact.irregularity;
+        }
+        for (c, &(axle, s)) in contacts.on_track.iter().enumerate() {
+            ws.u0[c] = AtWheel::sample(&s, &ws.z);
             let (q, qd) = (AtWheel::sample(&s, &ws.q_pred), AtWheel::sample(&s, &ws.v_pred));
-            rail.predicted[axle.wheelset] = RailMotion::of(q, qd, AtWheel::default(), &contacts.motion);
+            let rail = &mut ws.rails[axle.vehicle].predicted[axle.wheelset];
+            *rail = RailMotion::of(q, qd, AtWheel::default(), &contacts.motion).plus(*rail);
         }
         for iv in 0..sys.train.vehicles {
-            let mut xp = Vector10::zeros();
-            let mut vp = Vector10::zeros();
+            let (mut xp, mut vp) = (Vector10::zeros(), Vector10::zeros());
             for k in 0..DOFS {
                 let i = vehicle_dof(iv, k);
                 (xp[k], vp[k]) = nm.predict(state.x[i], state.xd[i], state.xdd[i]);
             }
-            ws.vehicles[iv] = self.coupling.predict(xp, vp, &ws.rails[iv]);
-        }
-        let q = sys.train.axle_load;
-        for (axle, s) in contacts.on_track() {
-            s.spread(q + ws.vehicles[axle.vehicle].p_known[axle.wheelset], &mut ws.rhs);
-        }
-        for (s, f) in sys.moving_loads(contacts.motion.x_front) {
-            s.spread(f, &mut ws.rhs);
+            ws.predictors[iv] = (xp, vp);
         }
     }
 
-    /// Solves (A + Φᵀ Z) dq = b by Woodbury and applies the Newmark corrector to the track.
-    /// dq ends up in `ws.z`.
-    fn solve_track(&mut self, contacts: &ContactSet, state: &mut State) -> Result<(), String> {
-        let ws = &mut self.ws;
-        ws.z.copy_from_slice(&ws.rhs);
-        self.factor.solve_in_place(&mut ws.z);
-        let on_track = &contacts.on_track;
-        if !on_track.is_empty() {
-            let (kl, ku) = self.assemble_axle_system(on_track);
-            let ws = &mut self.ws;
-            let m = on_track.len();
-            self.lu.factor(kl, ku).map_err(|e| format!("axle system singular at axle {}", on_track[e.column].0.index + 1))?;
-            self.lu.solve_in_place(&mut ws.small_rhs[..m]);
-            self.subtract_axle_responses(on_track);
+    /// The law's first linearisation at the predicted compression δ* = V* - W* - r: within O(h²) of
+    /// the solution, so that Newton's first iterate usually meets the tolerance.
+    fn start_at_prediction(&self, contacts: &mut ContactSet) {
+        if contacts.law.is_constraint() {
+            return;
         }
-        let ws = &mut self.ws;
-        self.nm.correct_all(&ws.q_pred, &ws.v_pred, &ws.z, &mut state.q, &mut state.qd, &mut state.qdd);
-        Ok(())
+        for j in 0..contacts.axles.len() {
+            let axle = Axle::new(j);
+            let v = self.ws.predictors[axle.vehicle].0[wheelset_dof(axle.wheelset)];
+            contacts.linearise(j, v - self.ws.rails[axle.vehicle].predicted[axle.wheelset].w);
+        }
     }
 
-    /// (I + Z A⁻¹ Φᵀ) y = Z z on the axles on the track: row j couples through the blocks
-    /// T_jl to the axles l of the same vehicle, and through A⁻¹ to the axles k within the
-    /// band of A⁻¹ of axle l. Axles are in track order, so each of these sets is a contiguous
-    /// range and the system is banded. Returns (kl, ku), its lower and upper bandwidth.
-    fn assemble_axle_system(&mut self, on_track: &[(Axle, Shape)]) -> (usize, usize) {
+    /// F for this step's on-track axles (only pairs within the band of A⁻¹ are nonzero; axles are
+    /// in track order, so each axle's partners are a contiguous range).
+    fn flexibility(&mut self, on_track: &[(Axle, Shape)]) {
         let ws = &mut self.ws;
         let m = on_track.len();
         let reach_dofs = self.inverse.width() + 3;
-        // reach[c] = range of axles b with F[c][b] possibly nonzero; first DOFs are non-increasing.
         let mut lo = 0;
         for c in 0..m {
             let fc = on_track[c].1.first_dof;
@@ -168,19 +185,41 @@ impl FastStepper {
             }
             let hi = (c..m).take_while(|&b| fc - on_track[b].1.first_dof <= reach_dofs).last().unwrap_or(c);
             ws.reach[c] = (lo, hi);
-            let sc = &on_track[c].1;
             for b in lo..=hi {
-                ws.flexibility[c * m + b] = flexibility(&self.inverse, sc, &on_track[b].1);
+                ws.flexibility[c * m + b] = flexibility(&self.inverse, &on_track[c].1, &on_track[b].1);
             }
         }
+    }
+
+    /// Each vehicle linked through its wheels' current springs: its blocks and its prediction.
+    /// True when any vehicle's blocks changed.
+    fn link_vehicles(&mut self, sys: &System, contacts: &ContactSet) -> Result<bool, StepFailure> {
+        let ws = &mut self.ws;
+        let mut changed = false;
+        for iv in 0..sys.train.vehicles {
+            changed |= self.coupling.link(iv, &contacts.springs(iv)).map_err(|_| StepFailure::SingularVehicle { vehicle: iv })?;
+            ws.blocks[iv] = self.coupling.blocks(iv, &self.nm, &contacts.motion);
+            let (xp, vp) = ws.predictors[iv];
+            ws.vehicles[iv] = self.coupling.predict(iv, xp, vp, &ws.rails[iv]);
+        }
+        Ok(changed)
+    }
+
+    /// Factors I + T F on the axles on the track (banded in track order).
+    fn factor_axles(&mut self, contacts: &ContactSet) -> Result<(), StepFailure> {
+        let on_track = &contacts.on_track;
+        let m = on_track.len();
+        if m == 0 {
+            return Ok(());
+        }
+        let ws = &self.ws;
         self.lu.reset(m);
         let (mut kl, mut ku) = (0, 0);
         for (a, &(j, _)) in on_track.iter().enumerate() {
             self.lu.add(a, a, 1.0);
-            let mut zz = 0.0;
-            for (c, (l, sl)) in on_track.iter().enumerate().filter(|(_, (l, _))| l.vehicle == j.vehicle) {
-                let t = ws.blocks.map(|b| b[(j.wheelset, l.wheelset)]);
-                zz += t[0] * sl.interpolate(&ws.z) + t[1] * sl.slope(&ws.z) + t[2] * sl.curvature(&ws.z);
+            let t_all = &ws.blocks[j.vehicle];
+            for (c, (l, _)) in on_track.iter().enumerate().filter(|(_, (l, _))| l.vehicle == j.vehicle) {
+                let t = t_all.map(|b| b[(j.wheelset, l.wheelset)]);
                 let (lo, hi) = ws.reach[c];
                 for b in lo..=hi {
                     let f = ws.flexibility[c * m + b];
@@ -188,37 +227,104 @@ impl FastStepper {
                 }
                 (kl, ku) = (kl.max(a.saturating_sub(lo)), ku.max(hi.saturating_sub(a)));
             }
-            ws.small_rhs[a] = zz;
         }
-        (kl, ku)
+        self.lu.factor(kl, ku).map_err(|e| StepFailure::SingularAxles { axle: on_track[e.column].0.index })
     }
 
-    /// z -= A⁻¹ Φᵀ y, one column of the band of A⁻¹ per shape-function entry: the response
-    /// of the track to the axle forces y is local, so no second banded solve is needed.
-    fn subtract_axle_responses(&mut self, on_track: &[(Axle, Shape)]) {
+    /// g from (I + T F) g = Q + p_known - T u0, then u = u0 + F g under the on-track wheels.
+    fn solve_axles(&mut self, sys: &System, contacts: &ContactSet) {
+        let on_track = &contacts.on_track;
+        let m = on_track.len();
+        if m == 0 {
+            return;
+        }
         let ws = &mut self.ws;
-        for (a, (_, s)) in on_track.iter().enumerate() {
+        for (a, &(j, _)) in on_track.iter().enumerate() {
+            let t_all = &ws.blocks[j.vehicle];
+            let mut rhs = sys.train.axle_load + ws.vehicles[j.vehicle].p_known[j.wheelset];
+            for (c, (l, _)) in on_track.iter().enumerate().filter(|(_, (l, _))| l.vehicle == j.vehicle) {
+                let t = t_all.map(|b| b[(j.wheelset, l.wheelset)]);
+                let u0 = ws.u0[c];
+                rhs -= t[0] * u0.value + t[1] * u0.slope + t[2] * u0.curvature;
+            }
+            ws.g[a] = rhs;
+        }
+        self.lu.solve_in_place(&mut ws.g[..m]);
+        for (c, &(axle, _)) in on_track.iter().enumerate() {
+            let mut u = ws.u0[c];
+            let (lo, hi) = ws.reach[c];
+            for b in lo..=hi {
+                let f = ws.flexibility[c * m + b];
+                u.value += f[0] * ws.g[b];
+                u.slope += f[1] * ws.g[b];
+                u.curvature += f[2] * ws.g[b];
+            }
+            ws.rails[axle.vehicle].increment[axle.wheelset] = u;
+        }
+    }
+
+    /// The vehicles at the end of the step, from the rail under their wheels.
+    fn recover_vehicles(&mut self, sys: &System, contacts: &ContactSet) {
+        let ws = &mut self.ws;
+        for iv in 0..sys.train.vehicles {
+            ws.steps[iv] = self.coupling.recover(iv, &self.nm, &contacts.motion, &ws.vehicles[iv], &ws.rails[iv]);
+        }
+    }
+
+    /// The law relinearised at every wheel's new compression; true when every wheel was consistent.
+    fn relinearise(&mut self, sys: &System, contacts: &mut ContactSet) -> bool {
+        if contacts.law.is_constraint() {
+            return true;
+        }
+        let tolerance = sys.config.solver.contact_tolerance;
+        let mut consistent = true;
+        for j in 0..contacts.axles.len() {
+            let axle = Axle::new(j);
+            let delta = self.compression(axle);
+            consistent &= contacts.relinearise(j, delta, tolerance);
+        }
+        consistent
+    }
+
+    /// δ = V - W - r of a wheel from the current iterate (the rail's W + r is its predicted part
+    /// plus the increment).
+    fn compression(&self, axle: Axle) -> f64 {
+        let ws = &self.ws;
+        let rail = &ws.rails[axle.vehicle];
+        let v = ws.steps[axle.vehicle].x[wheelset_dof(axle.wheelset)];
+        v - rail.predicted[axle.wheelset].w - rail.increment[axle.wheelset].value
+    }
+
+    /// The axle whose law is furthest from its linearisation (for the message of a failed step).
+    fn worst_axle(&self, contacts: &ContactSet) -> usize {
+        let q = contacts.axle_load;
+        let misfit = |j: usize| {
+            let delta = self.compression(Axle::new(j));
+            let s = contacts.axles[j].spring;
+            (s.offset + s.stiffness * delta - contacts.law.force(delta, q)).abs()
+        };
+        (0..contacts.axles.len()).max_by(|&a, &b| misfit(a).total_cmp(&misfit(b))).unwrap_or(0)
+    }
+
+    /// d = z0 + A⁻¹ Φᵀ g (one column of the band of A⁻¹ per shape-function entry: the track's
+    /// response to the axle forces is local), the Newmark corrector, the vehicles' new state.
+    fn finish(&mut self, sys: &System, contacts: &ContactSet, state: &mut State) {
+        let ws = &mut self.ws;
+        for (a, (_, s)) in contacts.on_track.iter().enumerate() {
             for (b, &nb) in s.n.iter().enumerate() {
-                let coefficient = nb * ws.small_rhs[a];
+                let coefficient = nb * ws.g[a];
                 if coefficient == 0.0 {
                     continue;
                 }
                 let (first, column) = self.inverse.column(s.first_dof + b);
                 for (zi, ci) in ws.z[first..first + column.len()].iter_mut().zip(column) {
-                    *zi -= coefficient * ci;
+                    *zi += coefficient * ci;
                 }
             }
         }
-    }
-
-    /// The vehicles at the end of the step, from the rail under their wheels.
-    fn recover_vehicles(&mut self, sys: &System, contacts: &ContactSet, state: &mut State) {
-        let ws = &mut self.ws;
-        for (axle, s) in contacts.on_track() {
-            ws.rails[axle.vehicle].increment[axle.wheelset] = AtWheel::sample(&s, &ws.z);
-        }
+        self.nm.correct_all(&ws.q_pred, &ws.v_pred, &ws.z, &mut state.q, &mut state.qd, &mut state.qdd);
         for iv in 0..sys.train.vehicles {
-            let step = self.coupling.recover(&self.nm, &contacts.motion, &ws.vehicles[iv], &ws.rails[iv]);
+            let step = &ws.steps[iv];
             state.x[vehicle_dofs(iv)].copy_from_slice(step.x.as_slice());
             state.xd[vehicle_dofs(iv)].copy_from_slice(step.xd.as_slice());
             state.xdd[vehicle_dofs(iv)].copy_from_slice(step.xdd.as_slice());

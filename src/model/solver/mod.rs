@@ -41,6 +41,33 @@ impl fmt::Display for SetupError {
 
 const MIB: f64 = (1 << 20) as f64;
 
+/// Why a step could not be taken.
+#[derive(Clone, Debug, PartialEq)]
+pub enum StepFailure {
+    /// The machinery for this step length could not be built.
+    Setup(SetupError),
+    /// The contact law's iteration did not converge within the limit; `axle` (0-based) fit worst.
+    NotConverged { axle: usize },
+    /// A vehicle's step matrix is singular for its wheels' linearisation.
+    SingularVehicle { vehicle: usize },
+    /// The small axle system is singular at this on-track axle.
+    SingularAxles { axle: usize },
+    /// The reference solver's sparse factorization failed.
+    Reference(String),
+}
+
+impl fmt::Display for StepFailure {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Setup(e) => write!(f, "{e}"),
+            Self::NotConverged { axle } => write!(f, "the contact iteration did not converge at axle {}", axle + 1),
+            Self::SingularVehicle { vehicle } => write!(f, "vehicle {}'s step matrix is singular", vehicle + 1),
+            Self::SingularAxles { axle } => write!(f, "the axle system is singular at axle {}", axle + 1),
+            Self::Reference(what) => write!(f, "{what}"),
+        }
+    }
+}
+
 /// The machinery of one step length.
 #[derive(Clone, Debug)]
 enum Stepper {
@@ -86,8 +113,8 @@ impl Steppers {
     }
 
     /// One Newmark step of length h to the contact set's instant.
-    pub fn advance(&mut self, sys: &System, h: f64, contacts: &ContactSet, state: &mut State) -> Result<(), String> {
-        let i = self.index_for(sys, h).map_err(|e| e.to_string())?;
+    pub fn advance(&mut self, sys: &System, h: f64, contacts: &mut ContactSet, state: &mut State) -> Result<(), StepFailure> {
+        let i = self.index_for(sys, h).map_err(StepFailure::Setup)?;
         match &mut self.cache[i].1 {
             Stepper::Fast(fast) => fast.advance(sys, contacts, state),
             Stepper::Reference(nm) => reference::advance(sys, nm, contacts, state),

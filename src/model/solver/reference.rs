@@ -3,18 +3,20 @@
 //! equation (K + a0 B + a1 C) d = F - C ẋ* - K x* for the increment with a sparse LU.
 //! Slow and plain: it is the check on the fast solver.
 //!
-//! Unknowns: the track DOFs, then per vehicle either all 10 DOFs (two-way Hertz) or the six
-//! sprung DOFs (rigid: the wheelsets follow the rail, V = N q).
+//! Unknowns: the track DOFs, then per vehicle either all 10 DOFs (the Hertz laws, each wheel a
+//! spring linearised by its law) or the six sprung DOFs (rigid: the wheelsets follow the rail,
+//! V = N q + r).
 
 use crate::model::contact::rigid::constraint_force;
-use crate::model::contact::{ContactLaw, ContactSet};
+use super::StepFailure;
+use crate::model::contact::{AxleContact, ContactLaw, ContactSet};
 use crate::model::newmark::Newmark;
 use crate::model::rail::{AtWheel, RailMotion};
 use crate::model::state::State;
 use crate::model::system::System;
 use crate::model::track::Shape;
 use crate::model::train::{vehicle_axles, vehicle_dofs, Axle, TrainMotion};
-use crate::model::vehicle::{wheelset_dof, Vector10, DOFS, SPRUNG, WHEELSETS};
+use crate::model::vehicle::{wheelset_dof, Vector10, DOFS, SPRUNG};
 use faer::linalg::solvers::Solve;
 use faer::sparse::{SparseColMat, Triplet};
 use faer::Mat;
@@ -36,17 +38,48 @@ impl Assembly {
     }
 }
 
-/// Unknowns per vehicle: all ten DOFs with a spring, the six sprung ones when the wheelsets
+/// Unknowns per vehicle: all ten DOFs with springs, the six sprung ones when the wheelsets
 /// follow the rail.
 fn unknowns_per_vehicle(law: ContactLaw) -> usize {
-    match law {
-        ContactLaw::TwoWayHertz { .. } => DOFS,
-        ContactLaw::Rigid => SPRUNG,
+    if law.is_constraint() {
+        SPRUNG
+    } else {
+        DOFS
     }
 }
 
-pub fn advance(sys: &System, nm: &Newmark, contacts: &ContactSet, state: &mut State) -> Result<(), String> {
+/// One step, the contact law iterated to convergence: each iteration assembles and factors the
+/// whole system with the wheels' current linearisation.
+pub fn advance(sys: &System, nm: &Newmark, contacts: &mut ContactSet, state: &mut State) -> Result<(), StepFailure> {
     let per_vehicle = unknowns_per_vehicle(sys.law);
+    start_at_prediction(sys, nm, contacts, state);
+    for _ in 0..sys.config.solver.contact_iterations {
+        let solution = solve(sys, nm, contacts, state, per_vehicle)?;
+        if relinearise(sys, contacts, &solution[0], per_vehicle) {
+            unpack(sys, contacts, state, per_vehicle, [&solution[0], &solution[1], &solution[2]]);
+            return Ok(());
+        }
+    }
+    Err(StepFailure::NotConverged { axle: 0 })
+}
+
+/// The law's first linearisation at the predicted compression δ* = V* - N q* - r (as the fast
+/// solver starts).
+fn start_at_prediction(sys: &System, nm: &Newmark, contacts: &mut ContactSet, state: &State) {
+    if sys.law.is_constraint() {
+        return;
+    }
+    for j in 0..contacts.axles.len() {
+        let (axle, shape, irregularity) = (contacts.axles[j].axle, contacts.axles[j].shape, contacts.axles[j].irregularity);
+        let k = axle.dof();
+        let v = nm.predict(state.x[k], state.xd[k], state.xdd[k]).0;
+        let w = shape.map_or(0.0, |s| (0..4).map(|a| s.n[a] * nm.predict(state.q[s.first_dof + a], state.qd[s.first_dof + a], state.qdd[s.first_dof + a]).0).sum());
+        contacts.linearise(j, v - w - irregularity.w);
+    }
+}
+
+/// The end-of-step unknowns (x, ẋ, ẍ in the unknowns' order) for the current linearisation.
+fn solve(sys: &System, nm: &Newmark, contacts: &ContactSet, state: &State, per_vehicle: usize) -> Result<[Vec<f64>; 3], StepFailure> {
     let asm = assemble(sys, contacts, per_vehicle);
     // Old state in the unknowns' order.
     let pack = |track: &[f64], veh: &[f64]| -> Vec<f64> {
@@ -75,15 +108,32 @@ pub fn advance(sys: &System, nm: &Newmark, contacts: &ContactSet, state: &mut St
             effective.push(Triplet { row: i, col: i, val: 1.0 });
         }
     }
-    let matrix = SparseColMat::<usize, f64>::try_new_from_triplets(asm.n, asm.n, &effective).map_err(|e| format!("assembly: {e:?}"))?;
-    let lu = matrix.sp_lu().map_err(|e| format!("sparse LU: {e:?}"))?;
+    let failed = |what: String| StepFailure::Reference(what);
+    let matrix = SparseColMat::<usize, f64>::try_new_from_triplets(asm.n, asm.n, &effective).map_err(|e| failed(format!("assembly: {e:?}")))?;
+    let lu = matrix.sp_lu().map_err(|e| failed(format!("sparse LU: {e:?}")))?;
     let mut sol = Mat::<f64>::from_fn(asm.n, 1, |i, _| rhs[i]);
     lu.solve_in_place(sol.as_mut());
     let d: Vec<f64> = (0..asm.n).map(|i| sol[(i, 0)]).collect();
     let (mut x1, mut xd1, mut xdd1) = (vec![0.0; asm.n], vec![0.0; asm.n], vec![0.0; asm.n]);
     nm.correct_all(&x_pred, &v_pred, &d, &mut x1, &mut xd1, &mut xdd1);
-    unpack(sys, contacts, state, per_vehicle, [&x1, &xd1, &xdd1]);
-    Ok(())
+    Ok([x1, xd1, xdd1])
+}
+
+/// The law relinearised at each wheel's compression δ = V - W - r of this solution.
+fn relinearise(sys: &System, contacts: &mut ContactSet, x1: &[f64], per_vehicle: usize) -> bool {
+    if sys.law.is_constraint() {
+        return true;
+    }
+    let nt = sys.track.dofs();
+    let tolerance = sys.config.solver.contact_tolerance;
+    let mut consistent = true;
+    for j in 0..contacts.axles.len() {
+        let (axle, shape, irregularity) = (contacts.axles[j].axle, contacts.axles[j].shape, contacts.axles[j].irregularity);
+        let v = x1[nt + per_vehicle * axle.vehicle + wheelset_dof(axle.wheelset)];
+        let w = shape.map_or(0.0, |s| s.interpolate(&x1[..nt]));
+        consistent &= contacts.relinearise(j, v - w - irregularity.w, tolerance);
+    }
+    consistent
 }
 
 fn assemble(sys: &System, contacts: &ContactSet, per_vehicle: usize) -> Assembly {
@@ -108,18 +158,16 @@ fn assemble(sys: &System, contacts: &ContactSet, per_vehicle: usize) -> Assembly
                 Assembly::add(&mut asm.stiffness, base + a, base + b, mats.stiffness[(a, b)]);
             }
         }
-        if let ContactLaw::TwoWayHertz { kh } = sys.law {
-            for w in 0..WHEELSETS {
-                Assembly::add(&mut asm.stiffness, base + wheelset_dof(w), base + wheelset_dof(w), kh);
-            }
-        }
     }
-    for (axle, s) in contacts.on_track() {
-        s.spread(sys.train.axle_load, &mut asm.load);
-        let base = nt + per_vehicle * axle.vehicle;
-        match sys.law {
-            ContactLaw::TwoWayHertz { kh } => add_hertz_axle(&mut asm, kh, &s, base + wheelset_dof(axle.wheelset)),
-            ContactLaw::Rigid => add_rigid_axle(&mut asm, sys, &contacts.motion, &s, base, axle.wheelset),
+    for contact in &contacts.axles {
+        let base = nt + per_vehicle * contact.axle.vehicle;
+        if let Some(s) = contact.shape {
+            s.spread(sys.train.axle_load, &mut asm.load);
+        }
+        if sys.law.is_constraint() {
+            add_rigid_axle(&mut asm, sys, &contacts.motion, contact, base);
+        } else {
+            add_spring_axle(&mut asm, contact, base + wheelset_dof(contact.axle.wheelset));
         }
     }
     for (s, f) in sys.moving_loads(contacts.motion.x_front) {
@@ -128,26 +176,42 @@ fn assemble(sys: &System, contacts: &ContactSet, per_vehicle: usize) -> Assembly
     asm
 }
 
-/// P = kH (V - N q): stiffness kH [N Nᵀ, -N; -Nᵀ, 1] (the wheelset's kH is already in).
-fn add_hertz_axle(asm: &mut Assembly, kh: f64, s: &Shape, wheel: usize) {
+/// P = f + k (V - N q - r): the wheel row gets k V - k N q = -f + k r, the track rows
+/// (Q + P) N moved to the left as k N Nᵀ q - k N V and (Q + f - k r) N on the right
+/// (Q is spread by the caller). Off the section N = 0.
+fn add_spring_axle(asm: &mut Assembly, contact: &AxleContact, wheel: usize) {
+    let (k, f, r) = (contact.spring.stiffness, contact.spring.offset, contact.irregularity.w);
+    Assembly::add(&mut asm.stiffness, wheel, wheel, k);
+    asm.load[wheel] += k * r - f;
+    let Some(s) = contact.shape else { return };
     for a in 0..4 {
         for b in 0..4 {
-            Assembly::add(&mut asm.stiffness, s.first_dof + a, s.first_dof + b, kh * s.n[a] * s.n[b]);
+            Assembly::add(&mut asm.stiffness, s.first_dof + a, s.first_dof + b, k * s.n[a] * s.n[b]);
         }
-        Assembly::add(&mut asm.stiffness, s.first_dof + a, wheel, -kh * s.n[a]);
-        Assembly::add(&mut asm.stiffness, wheel, s.first_dof + a, -kh * s.n[a]);
+        Assembly::add(&mut asm.stiffness, s.first_dof + a, wheel, -k * s.n[a]);
+        Assembly::add(&mut asm.stiffness, wheel, s.first_dof + a, -k * s.n[a]);
+        asm.load[s.first_dof + a] += (f - k * r) * s.n[a];
     }
 }
 
-/// V = N q, V̇ = N q̇ + v N' q, V̈ = N q̈ + 2 v N' q̇ + (v² N'' + a N') q substituted into the
-/// wheelset equation, which the track takes (premultiplied by N) as -P; the sprung rows see V, V̇.
-fn add_rigid_axle(asm: &mut Assembly, sys: &System, motion: &TrainMotion, s: &Shape, base: usize, w: usize) {
+/// V = N q + r with V̇ = N q̇ + v N' q + ṙ and V̈ = N q̈ + 2 v N' q̇ + (v² N'' + a N') q + r̈
+/// (ṙ, r̈ along the wheel's path) substituted into the wheelset equation, which the track takes
+/// (premultiplied by N) as -P; the sprung rows see V, V̇. On rigid ground V = r. The irregularity's
+/// known terms go to the right-hand side.
+fn add_rigid_axle(asm: &mut Assembly, sys: &System, motion: &TrainMotion, contact: &AxleContact, base: usize) {
     let (v, acc) = (motion.speed, motion.acceleration);
     let mats = &sys.vehicle;
-    let wd = wheelset_dof(w);
+    let wd = wheelset_dof(contact.axle.wheelset);
     let (mw, cw, kw) = (mats.mass[(wd, wd)], mats.damping[(wd, wd)], mats.stiffness[(wd, wd)]);
+    let rough = contact.irregularity;
+    for r in 0..SPRUNG {
+        asm.load[base + r] -= mats.damping[(r, wd)] * rough.w_t + mats.stiffness[(r, wd)] * rough.w;
+    }
+    let Some(s) = contact.shape else { return };
+    let known = mw * rough.w_tt + cw * rough.w_t + kw * rough.w;
     for a in 0..4 {
         let (ra, na) = (s.first_dof + a, s.n[a]);
+        asm.load[ra] -= na * known;
         for b in 0..4 {
             let cb = s.first_dof + b;
             Assembly::add(&mut asm.mass, ra, cb, na * mw * s.n[b]);
@@ -175,22 +239,22 @@ fn unpack(sys: &System, contacts: &ContactSet, state: &mut State, per_vehicle: u
         for (target, from) in [(&mut state.x, new[0]), (&mut state.xd, new[1]), (&mut state.xdd, new[2])] {
             target[dst..dst + per_vehicle].copy_from_slice(&from[src..src + per_vehicle]);
         }
-        match sys.law {
-            ContactLaw::TwoWayHertz { kh } => {
-                for j in vehicle_axles(iv) {
-                    let rail = contacts.axles[j].shape.map_or(0.0, |s| s.interpolate(&state.q));
-                    state.p[j] = kh * (state.x[Axle::new(j).dof()] - rail);
-                }
+        if sys.law.is_constraint() {
+            for j in vehicle_axles(iv) {
+                let contact = &contacts.axles[j];
+                let track = contact.shape.map_or(RailMotion::default(), |s| rail_under(&s, state, &contacts.motion));
+                let rail = track.plus(contact.irregularity);
+                let k = Axle::new(j).dof();
+                (state.x[k], state.xd[k], state.xdd[k]) = (rail.w, rail.w_t, rail.w_tt);
             }
-            ContactLaw::Rigid => {
-                for j in vehicle_axles(iv) {
-                    let rail = contacts.axles[j].shape.map_or(RailMotion::default(), |s| rail_under(&s, state, &contacts.motion));
-                    let k = Axle::new(j).dof();
-                    (state.x[k], state.xd[k], state.xdd[k]) = (rail.w, rail.w_t, rail.w_tt);
-                }
-                let slice = |v: &Vec<f64>| Vector10::from_column_slice(&v[vehicle_dofs(iv)]);
-                let p = constraint_force(&sys.vehicle, &slice(&state.x), &slice(&state.xd), &slice(&state.xdd));
-                state.p[vehicle_axles(iv)].copy_from_slice(p.as_slice());
+            let slice = |v: &Vec<f64>| Vector10::from_column_slice(&v[vehicle_dofs(iv)]);
+            let p = constraint_force(&sys.vehicle, &slice(&state.x), &slice(&state.xd), &slice(&state.xdd));
+            state.p[vehicle_axles(iv)].copy_from_slice(p.as_slice());
+        } else {
+            for j in vehicle_axles(iv) {
+                let contact = &contacts.axles[j];
+                let w = contact.shape.map_or(0.0, |s| s.interpolate(&state.q)) + contact.irregularity.w;
+                state.p[j] = contact.spring.offset + contact.spring.stiffness * (state.x[Axle::new(j).dof()] - w);
             }
         }
     }
