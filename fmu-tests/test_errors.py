@@ -51,14 +51,15 @@ def test_negative_parameter_is_refused_at_exit_initialization(new_slave, name, v
     assert slave.logged("fmi2ExitInitializationMode", f"invalid {name} = {value:g}", expected), slave.messages
 
 
-def test_too_many_vehicles_and_unimplemented_contact_are_refused(new_slave):
+def test_too_many_vehicles_and_a_bad_hertz_constant_are_refused(new_slave):
     slave = new_slave().instantiate()
     expect_error(slave.set, {"vehicles": 17})
     assert slave.logged("vehicles = 17", "0..=16")
-    slave.set({"contact": 4})
+    expect_error(slave.set, {"contact": 5})
+    slave.set({"contact": 4, "CH": 0.0})
     slave.fmu.enterInitializationMode()
     expect_error(slave.fmu.exitInitializationMode)
-    assert slave.logged("contact = 4 (nonlinear Hertz)", "not implemented")
+    assert slave.logged("CH = 0", "> 0")
 
 
 def test_do_step_with_wrong_point_or_size_is_an_error(new_slave):

@@ -149,20 +149,21 @@ name = "hertz"
 contact = 1
 
 [[cases]]
-name = "one_way"
-contact = 3
+name = "bad_kH"
+contact = 1
+kH = -1.0
 
 [[cases]]
 name = "rigid"
 contact = 2
 """)
     table = run_study(study, tmp_path / "runs.parquet", client=client, progress=False).set_index("case")
-    failed = table.loc["one_way_speed=40"]
+    failed = table.loc["bad_kH_speed=40"]
     assert failed["status"] == "failed"
-    assert "invalid contact = 3" in failed["error"] and "fmi2ExitInitializationMode" in failed["error"]
+    assert "invalid kH = -1" in failed["error"] and "fmi2ExitInitializationMode" in failed["error"]
     assert math.isnan(failed[f"peak({BODY_A})"])
     for case in study.cases:
-        if case.params["contact"] != 3:
+        if case.params.get("kH", 1.0) > 0:
             row = table.loc[case.name]
             assert row["status"] == "ok" and row["error"] == ""
             assert row[f"peak({BODY_A})"] == np.max(np.abs(direct_run(case)[BODY_A]))

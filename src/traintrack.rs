@@ -81,6 +81,7 @@ pub enum Output {
     WheelsetContact(usize, usize),
     XFront,
     Speed,
+    WheelsOff,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -236,7 +237,14 @@ fn output_real(sim: &Simulation, o: Output) -> f64 {
         Output::WheelsetR(i, j) => sim.wheelset(i, j).r,
         Output::XFront => sim.x_front(),
         Output::Speed => sim.speed(),
-        Output::WheelsetContact(..) => unreachable!("the generated table types {o:?} as Boolean"),
+        Output::WheelsetContact(..) | Output::WheelsOff => unreachable!("the generated table types {o:?} as Boolean or Integer"),
+    }
+}
+
+fn output_integer(sim: &Simulation, o: Output) -> i32 {
+    match o {
+        Output::WheelsOff => sim.wheels_off() as i32,
+        _ => unreachable!("the generated table types {o:?} as Real or Boolean"),
     }
 }
 
@@ -360,7 +368,10 @@ impl Model for TrainTrack {
         let var = typed(vr, VarType::Integer)?;
         match var.binding {
             Binding::Param(p) => Ok(integer_param(&self.config, p).expect("Integer parameters have an Integer field")),
-            Binding::Output(o) => unreachable!("no Integer outputs, got {o:?}"),
+            Binding::Output(_) => {
+                let (o, sim) = self.output(var)?;
+                Ok(output_integer(sim, o))
+            }
         }
     }
 

@@ -213,6 +213,11 @@ impl Simulation {
         self.steppers.inverse_bytes()
     }
 
+    /// Wheelsets off the rail now.
+    pub fn wheels_off(&self) -> usize {
+        self.state.in_contact.iter().filter(|&&c| !c).count()
+    }
+
     pub fn x_front(&self) -> f64 {
         self.state.motion.x_front
     }
