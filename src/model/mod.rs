@@ -8,6 +8,7 @@ pub mod banded;
 pub mod banded_lu;
 pub mod config;
 pub mod contact;
+pub mod irregularity;
 pub mod newmark;
 pub mod rail;
 pub mod response;

@@ -1,0 +1,281 @@
+//! The rail irregularity r(x) and the wheel flat (model.md 4b; docs/irregularity.md).
+//!
+//! r(x) is one line along the whole route, on and off the compliant section, positive where the
+//! rail surface is lower (a dip), in metres. Its sources add up: a cosine dip ([`dip`]), a dipped
+//! rail joint ([`joint`]), a random profile from a track spectrum ([`psd`]) and a measured profile
+//! from a CSV file ([`measured`]). A wheel flat ([`flat`]) adds to r under its own axle only.
+//!
+//! [`Irregularity::new`] does all the work once (spectral sums, file reading); [`Irregularity::at`]
+//! and [`Irregularity::under_axle`] are O(1) per source (O(log n) for a measured file of n points)
+//! and never allocate, so they can run for every axle in every time step.
+
+mod dip;
+mod fft;
+mod flat;
+mod hermite;
+mod joint;
+mod measured;
+mod prng;
+mod psd;
+
+pub use measured::{BLEND_LENGTH, MAX_ABS_R};
+pub use psd::{period as random_profile_period, Spectrum, MIN_PERIOD};
+
+use super::config::MAX_VEHICLES;
+use super::validation::{finite, non_negative, number, positive, reject, ConfigError};
+use super::vehicle::WHEELSETS;
+use dip::CosineDip;
+use flat::WheelFlat;
+use joint::DippedJoint;
+use measured::MeasuredProfile;
+use psd::RandomProfile;
+use serde::{Deserialize, Serialize};
+use std::ops::Add;
+
+/// Largest |dip depth|, m, and |joint angle|, rad, accepted: ten times the worst measured
+/// defects, beyond which "irregularity" means a broken rail.
+pub const MAX_DIP_DEPTH: f64 = 0.1;
+pub const MAX_JOINT_ANGLE: f64 = 0.1;
+/// Accepted band of the random profile, m, and its largest λ_max / λ_min: the table then has at
+/// most 2^20 points (24 MB). λ_max >= 1.25 λ_min keeps at least 16 components in the band.
+pub const MIN_WAVELENGTH: f64 = 0.1;
+pub const MAX_WAVELENGTH: f64 = 1000.0;
+pub const MAX_BAND_RATIO: f64 = 1000.0;
+pub const MIN_BAND_RATIO: f64 = 1.25;
+/// Largest wheel-flat length as a fraction of the wheel radius: the formula d = l_f²/(16 R_w)
+/// is a small-flat approximation; real flats are below 0.25 R_w (about 100 mm).
+pub const MAX_FLAT_PER_RADIUS: f64 = 0.5;
+
+/// Every irregularity parameter, with its FMU variable name. The default is a smooth rail and
+/// round wheels.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RailConfig {
+    /// Cosine dip depth D, m (`rail.dip.depth`, 0 = none, negative = a hump).
+    pub dip_depth: f64,
+    /// Cosine dip length l_d, m (`rail.dip.length`).
+    pub dip_length: f64,
+    /// Cosine dip start x_d along the route, m (`rail.dip.x`).
+    pub dip_x: f64,
+    /// Dipped joint total angle α, rad (`rail.joint.angle`, 0 = none, negative = a peaked joint).
+    pub joint_angle: f64,
+    /// Joint position x_j along the route, m (`rail.joint.x`).
+    pub joint_x: f64,
+    /// Length of each of the joint's two ramps, m (`rail.joint.length`).
+    pub joint_length: f64,
+    /// Length over which each kink of the joint is rounded, m (`rail.joint.smoothing`).
+    pub joint_smoothing: f64,
+    /// Spectrum of the random profile (`rail.psd`, Integer code via [`Spectrum::from_code`]).
+    pub psd: Spectrum,
+    /// Seed of the random phases (`rail.psd.seed`); any value, its bits are the seed.
+    pub psd_seed: i64,
+    /// Shortest wavelength of the random profile, m (`rail.psd.lambda_min`).
+    pub psd_lambda_min: f64,
+    /// Longest wavelength of the random profile, m (`rail.psd.lambda_max`).
+    pub psd_lambda_max: f64,
+    /// Path of a measured profile CSV file (`rail.profile`, "" = none).
+    pub profile: String,
+    /// Wheel flat length l_f, m (`wheel.flat.length`, 0 = none).
+    pub flat_length: f64,
+    /// Axle with the flat, 1-based in the train's axle order (`wheel.flat.axle`).
+    pub flat_axle: usize,
+    /// Wheel radius R_w, m (`wheel.radius`).
+    pub wheel_radius: f64,
+}
+
+impl Default for RailConfig {
+    fn default() -> Self {
+        Self {
+            dip_depth: 0.0,
+            dip_length: 1.0,
+            dip_x: 50.0,
+            joint_angle: 0.0,
+            joint_x: 50.0,
+            joint_length: 0.5,
+            joint_smoothing: 0.05,
+            psd: Spectrum::Off,
+            psd_seed: 1,
+            psd_lambda_min: 1.0,
+            psd_lambda_max: 50.0,
+            profile: String::new(),
+            flat_length: 0.0,
+            flat_axle: 1,
+            wheel_radius: 0.43,
+        }
+    }
+}
+
+impl RailConfig {
+    /// Checks every field (also those of sources that are off); the first bad one is reported.
+    /// The profile file is checked by [`Irregularity::new`], which reads it.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        self.validate_dip()?;
+        self.validate_joint()?;
+        self.validate_band()?;
+        self.validate_flat()
+    }
+
+    /// The cross-field check for a train of `axles` axles: a flat must be on one of them.
+    pub fn check_flat_axle(&self, axles: usize) -> Result<(), ConfigError> {
+        if self.flat_length > 0.0 && self.flat_axle > axles {
+            return Err(reject("wheel.flat.axle", self.flat_axle, &format!("an axle of the train, 1..={axles}")));
+        }
+        Ok(())
+    }
+
+    fn validate_dip(&self) -> Result<(), ConfigError> {
+        at_most("rail.dip.depth", self.dip_depth, MAX_DIP_DEPTH, "m")?;
+        positive("rail.dip.length", self.dip_length)?;
+        finite("rail.dip.x", self.dip_x)
+    }
+
+    fn validate_joint(&self) -> Result<(), ConfigError> {
+        at_most("rail.joint.angle", self.joint_angle, MAX_JOINT_ANGLE, "rad")?;
+        finite("rail.joint.x", self.joint_x)?;
+        positive("rail.joint.length", self.joint_length)?;
+        positive("rail.joint.smoothing", self.joint_smoothing)?;
+        if self.joint_smoothing > self.joint_length {
+            let expected = format!("at most rail.joint.length = {} m, so the rounded kinks do not overlap", number(self.joint_length));
+            return Err(reject("rail.joint.smoothing", number(self.joint_smoothing), &expected));
+        }
+        Ok(())
+    }
+
+    fn validate_band(&self) -> Result<(), ConfigError> {
+        let (lmin, lmax) = (self.psd_lambda_min, self.psd_lambda_max);
+        if !(lmin.is_finite() && (MIN_WAVELENGTH..MAX_WAVELENGTH).contains(&lmin)) {
+            let expected = format!("a wavelength in [{}, {}) m", number(MIN_WAVELENGTH), number(MAX_WAVELENGTH));
+            return Err(reject("rail.psd.lambda_min", number(lmin), &expected));
+        }
+        let (low, high) = (MIN_BAND_RATIO * lmin, (MAX_BAND_RATIO * lmin).min(MAX_WAVELENGTH));
+        if !(lmax.is_finite() && (low..=high).contains(&lmax)) {
+            let expected = format!(
+                "a wavelength in [{}, {}] m ({} to {} rail.psd.lambda_min, at most {} m)",
+                number(low),
+                number(high),
+                number(MIN_BAND_RATIO),
+                number(MAX_BAND_RATIO),
+                number(MAX_WAVELENGTH)
+            );
+            return Err(reject("rail.psd.lambda_max", number(lmax), &expected));
+        }
+        Ok(())
+    }
+
+    fn validate_flat(&self) -> Result<(), ConfigError> {
+        positive("wheel.radius", self.wheel_radius)?;
+        non_negative("wheel.flat.length", self.flat_length)?;
+        let longest = MAX_FLAT_PER_RADIUS * self.wheel_radius;
+        if self.flat_length > longest {
+            let expected = format!("at most {} wheel.radius = {} m", number(MAX_FLAT_PER_RADIUS), number(longest));
+            return Err(reject("wheel.flat.length", number(self.flat_length), &expected));
+        }
+        let most = MAX_VEHICLES * WHEELSETS;
+        if !(1..=most).contains(&self.flat_axle) {
+            return Err(reject("wheel.flat.axle", self.flat_axle, &format!("1..={most} (1-based axle number)")));
+        }
+        Ok(())
+    }
+}
+
+/// |x| <= limit and finite.
+fn at_most(field: &str, x: f64, limit: f64, unit: &str) -> Result<(), ConfigError> {
+    if x.is_finite() && x.abs() <= limit {
+        Ok(())
+    } else {
+        Err(reject(field, number(x), &format!("a finite number with |value| <= {} {unit}", number(limit))))
+    }
+}
+
+/// The irregularity and its first two x-derivatives at a point: r (m), r' (-), r'' (1/m).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RailPoint {
+    pub r: f64,
+    pub r_x: f64,
+    pub r_xx: f64,
+}
+
+impl RailPoint {
+    pub fn scaled(self, k: f64) -> Self {
+        Self { r: k * self.r, r_x: k * self.r_x, r_xx: k * self.r_xx }
+    }
+}
+
+impl Add for RailPoint {
+    type Output = Self;
+    fn add(self, o: Self) -> Self {
+        Self { r: self.r + o.r, r_x: self.r_x + o.r_x, r_xx: self.r_xx + o.r_xx }
+    }
+}
+
+/// What a validated [`RailConfig`] builds: the sources that are on.
+#[derive(Clone, Debug)]
+pub struct Irregularity {
+    dip: Option<CosineDip>,
+    joint: Option<DippedJoint>,
+    random: Option<RandomProfile>,
+    measured: Option<MeasuredProfile>,
+    flat: Option<WheelFlat>,
+}
+
+impl Irregularity {
+    /// Validates `cfg`, sums the random profile's table and reads the profile file.
+    pub fn new(cfg: &RailConfig) -> Result<Self, ConfigError> {
+        cfg.validate()?;
+        let dip = (cfg.dip_depth != 0.0).then(|| CosineDip { depth: cfg.dip_depth, length: cfg.dip_length, start: cfg.dip_x });
+        let joint = (cfg.joint_angle != 0.0).then(|| DippedJoint {
+            angle: cfg.joint_angle,
+            at: cfg.joint_x,
+            ramp: cfg.joint_length,
+            smoothing: cfg.joint_smoothing,
+        });
+        let random = (cfg.psd != Spectrum::Off)
+            .then(|| RandomProfile::new(cfg.psd, cfg.psd_seed, cfg.psd_lambda_min, cfg.psd_lambda_max));
+        let measured = if cfg.profile.is_empty() { None } else { Some(MeasuredProfile::read(&cfg.profile)?) };
+        let flat = (cfg.flat_length > 0.0).then(|| WheelFlat::new(cfg.flat_axle - 1, cfg.flat_length, cfg.wheel_radius));
+        Ok(Self { dip, joint, random, measured, flat })
+    }
+
+    /// r, r', r'' of the rail at route position x (the sum of the rail's sources).
+    pub fn at(&self, x: f64) -> RailPoint {
+        let mut p = RailPoint::default();
+        if let Some(s) = &self.dip {
+            p = p + s.at(x);
+        }
+        if let Some(s) = &self.joint {
+            p = p + s.at(x);
+        }
+        if let Some(s) = &self.random {
+            p = p + s.at(x);
+        }
+        if let Some(s) = &self.measured {
+            p = p + s.at(x);
+        }
+        p
+    }
+
+    /// What axle `axle` (0-based, the train's order) at route position x rolls on: the rail's
+    /// irregularity plus the wheel flat if this axle has it.
+    pub fn under_axle(&self, axle: usize, x: f64) -> RailPoint {
+        match &self.flat {
+            Some(f) if f.axle == axle => self.at(x) + f.at(x),
+            Some(_) | None => self.at(x),
+        }
+    }
+
+    /// True when no source is on (r = 0 everywhere, round wheels): callers may skip the work.
+    pub fn is_flat(&self) -> bool {
+        self.dip.is_none() && self.joint.is_none() && self.random.is_none() && self.measured.is_none() && self.flat.is_none()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_default_is_valid_and_flat() {
+        let irr = Irregularity::new(&RailConfig::default()).unwrap();
+        assert!(irr.is_flat());
+        assert_eq!(irr.under_axle(0, 12.3), RailPoint::default());
+    }
+}
