@@ -9,7 +9,7 @@
 //! On the grid x_m = m P / M the sum is an inverse DFT, so the table costs three FFTs of M points.
 
 use super::fft::{inverse_in_place, Complex};
-use super::hermite::quintic;
+use super::hermite::{quintic_unit, to_unit};
 use super::prng::unit;
 use super::RailPoint;
 use crate::model::validation::{reject, ConfigError};
@@ -156,9 +156,9 @@ impl Components {
 /// The random profile, tabulated over one period.
 #[derive(Clone, Debug)]
 pub struct RandomProfile {
-    /// r, r', r'' at x_m = m h for m = 0..=M (the last repeats the first, so a cell never wraps).
+    /// r, h r', h² r'' at x_m = m h for m = 0..=M (the last repeats the first, so a cell never
+    /// wraps): the end data of each cell in its unit variable, ready for the quintic.
     nodes: Arc<[RailPoint]>,
-    h: f64,
     inv_h: f64,
     /// M - 1 with M a power of two: `cell & mask` is the cell's index modulo M, negatives included.
     mask: i64,
@@ -186,7 +186,8 @@ impl RandomProfile {
             }
         }
         nodes[m] = nodes[0];
-        Self { nodes: nodes.into(), h, inv_h: 1.0 / h, mask: m as i64 - 1 }
+        let unit_nodes: Vec<RailPoint> = nodes.iter().map(|&p| to_unit(p, h)).collect();
+        Self { nodes: unit_nodes.into(), inv_h: 1.0 / h, mask: m as i64 - 1 }
     }
 
     /// r, r', r'' at x (any x: the profile repeats with its period).
@@ -195,7 +196,7 @@ impl RandomProfile {
         let cell = u.floor();
         // A non-finite x gives cell 0 and a NaN fraction: a NaN result, never a bad index.
         let i = (cell as i64 & self.mask) as usize;
-        quintic(self.nodes[i], self.nodes[i + 1], self.h, u - cell)
+        quintic_unit(self.nodes[i], self.nodes[i + 1], u - cell).from_unit(self.inv_h)
     }
 }
 
