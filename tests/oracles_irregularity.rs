@@ -212,7 +212,7 @@ fn random_profile_is_reproducible_and_seeded() {
             "same seed, different profile at x = {x}: {p:?} vs {q:?}"
         );
     }
-    let repeat = worst_pct(xs.iter().map(|&x| (a.at(x + period(50.0)).r, a.at(x).r)), a.at(0.0).r.abs().max(1e-3));
+    let repeat = worst_pct(xs.iter().map(|&x| (a.at(x + period(50.0)).r, a.at(x).r)), 1e-3);
     report("random profile r(x + 4096 m) vs r(x) (% of 1 mm)", repeat);
     assert!(repeat < 1e-6, "the profile does not repeat with its 4096 m period: {repeat:e} %");
     let dot = |f: &Irregularity, g: &Irregularity| xs.iter().map(|&x| f.at(x).r * g.at(x).r).sum::<f64>();

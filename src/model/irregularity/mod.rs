@@ -221,8 +221,8 @@ impl Irregularity {
     /// Validates `cfg`, sums the random profile's table and reads the profile file.
     pub fn new(cfg: &RailConfig) -> Result<Self, ConfigError> {
         cfg.validate()?;
-        let dip = (cfg.dip_depth != 0.0).then(|| CosineDip { depth: cfg.dip_depth, length: cfg.dip_length, start: cfg.dip_x });
-        let joint = (cfg.joint_angle != 0.0).then(|| DippedJoint {
+        let dip = (cfg.dip_depth != 0.0).then_some(CosineDip { depth: cfg.dip_depth, length: cfg.dip_length, start: cfg.dip_x });
+        let joint = (cfg.joint_angle != 0.0).then_some(DippedJoint {
             angle: cfg.joint_angle,
             at: cfg.joint_x,
             ramp: cfg.joint_length,

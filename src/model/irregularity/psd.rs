@@ -203,10 +203,10 @@ impl RandomProfile {
 /// Bin k of the buffer gets a_k e^{iφ_k} Ω_k^order; all other bins zero.
 fn fill_coefficients(comps: &Components, order: i32, buffer: &mut [Complex]) {
     buffer.fill((0.0, 0.0));
-    for k in comps.k_min..=comps.k_max {
+    for (k, bin) in buffer.iter_mut().enumerate().take(comps.k_max + 1).skip(comps.k_min) {
         let (a, phi) = comps.amplitude_phase(k);
         let scale = a * comps.omega(k).powi(order);
-        buffer[k] = (scale * phi.cos(), scale * phi.sin());
+        *bin = (scale * phi.cos(), scale * phi.sin());
     }
 }
 
