@@ -4,6 +4,7 @@
 
 use crate::fmi2::{Model, Phase};
 use crate::model::config::MAX_VEHICLES;
+use crate::model::irregularity::Spectrum;
 use crate::model::{Config, ContactModel, Simulation, SolverKind, State, TrackEnds};
 use serde::{Deserialize, Serialize};
 
@@ -58,6 +59,20 @@ pub enum Param {
     B,
     VehicleLength,
     Gravity,
+    DipDepth,
+    DipLength,
+    DipX,
+    JointAngle,
+    JointX,
+    JointLength,
+    JointSmoothing,
+    RailPsd,
+    RailPsdSeed,
+    PsdLambdaMin,
+    PsdLambdaMax,
+    FlatLength,
+    FlatAxle,
+    WheelRadius,
 }
 
 /// An output of the simulation; indices are 0-based (vehicle, bogie or wheelset).
@@ -78,6 +93,7 @@ pub enum Output {
     WheelsetA(usize, usize),
     WheelsetP(usize, usize),
     WheelsetR(usize, usize),
+    WheelsetIrregularity(usize, usize),
     WheelsetContact(usize, usize),
     XFront,
     Speed,
@@ -166,7 +182,20 @@ fn real_field(c: &mut Config, p: Param) -> Option<&mut f64> {
         Param::B => &mut v.b,
         Param::VehicleLength => &mut v.length,
         Param::Gravity => &mut c.gravity,
-        Param::Contact | Param::Vehicles | Param::TrackElements | Param::TrackEnds | Param::SolverMethod => return None,
+        Param::DipDepth => &mut c.rail.dip_depth,
+        Param::DipLength => &mut c.rail.dip_length,
+        Param::DipX => &mut c.rail.dip_x,
+        Param::JointAngle => &mut c.rail.joint_angle,
+        Param::JointX => &mut c.rail.joint_x,
+        Param::JointLength => &mut c.rail.joint_length,
+        Param::JointSmoothing => &mut c.rail.joint_smoothing,
+        Param::PsdLambdaMin => &mut c.rail.psd_lambda_min,
+        Param::PsdLambdaMax => &mut c.rail.psd_lambda_max,
+        Param::FlatLength => &mut c.rail.flat_length,
+        Param::WheelRadius => &mut c.rail.wheel_radius,
+        Param::Contact | Param::Vehicles | Param::TrackElements | Param::TrackEnds | Param::SolverMethod | Param::RailPsd | Param::RailPsdSeed | Param::FlatAxle => {
+            return None
+        }
     })
 }
 
@@ -180,6 +209,9 @@ fn integer_param(c: &Config, p: Param) -> Option<i32> {
             SolverKind::Fast => 1,
             SolverKind::Reference => 2,
         },
+        Param::RailPsd => c.rail.psd.code() as i32,
+        Param::RailPsdSeed => c.rail.psd_seed as i32,
+        Param::FlatAxle => c.rail.flat_axle as i32,
         _ => return None,
     })
 }
@@ -204,6 +236,12 @@ fn set_integer_param(c: &mut Config, p: Param, value: i32) -> Result<(), String>
         }
         Param::TrackEnds => {
             c.track.ends = TrackEnds::from_index(value.into()).ok_or_else(|| out_of_range("track.ends", "1 (simply supported) or 2 (clamped)"))?
+        }
+        Param::RailPsd => c.rail.psd = Spectrum::from_code(value.into()).map_err(|e| e.to_string())?,
+        Param::RailPsdSeed => c.rail.psd_seed = value.into(),
+        // The range is RailConfig::validate's and the train's axle count; here only what fits.
+        Param::FlatAxle => {
+            c.rail.flat_axle = usize::try_from(value).map_err(|_| out_of_range("wheel.flat.axle", "an axle number >= 1"))?
         }
         Param::SolverMethod => {
             c.solver.method = match value {
@@ -235,6 +273,7 @@ fn output_real(sim: &Simulation, o: Output) -> f64 {
         Output::WheelsetA(i, j) => sim.wheelset(i, j).z_tt,
         Output::WheelsetP(i, j) => sim.wheelset(i, j).p,
         Output::WheelsetR(i, j) => sim.wheelset(i, j).r,
+        Output::WheelsetIrregularity(i, j) => sim.wheelset(i, j).irregularity,
         Output::XFront => sim.x_front(),
         Output::Speed => sim.speed(),
         Output::WheelsetContact(..) | Output::WheelsOff => unreachable!("the generated table types {o:?} as Boolean or Integer"),

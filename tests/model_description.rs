@@ -42,7 +42,7 @@ fn parameter_start_values_equal_the_defaults_the_binary_uses() {
         assert_eq!(value_reference(name), Some(vr), "{name}");
         checked += 1;
     }
-    assert_eq!(checked, 32, "every parameter of interface.md and model.md section 3");
+    assert_eq!(checked, 46, "every parameter of interface.md and model.md section 3 (rail.profile, a String, aside)");
 }
 
 #[test]
@@ -70,8 +70,8 @@ fn outputs_are_listed_in_model_structure_and_calculated() {
     let elements = scalar_variables();
     let outputs: Vec<usize> =
         (1..=elements.len()).filter(|&i| attribute(elements[i - 1], "causality") == Some("output")).collect();
-    // 3 probes x 3 + 16 vehicles x (4 body + 2 x 4 bogie + 4 x 5 wheelset) + 3 train outputs.
-    assert_eq!(outputs.len(), 9 + 16 * 32 + 3);
+    // 3 probes x 3 + 16 vehicles x (4 body + 2 x 4 bogie + 4 x 6 wheelset) + 3 train outputs.
+    assert_eq!(outputs.len(), 9 + 16 * 36 + 3);
     let structure = &MODEL_DESCRIPTION_XML[MODEL_DESCRIPTION_XML.find("<ModelStructure>").unwrap()..];
     let unknowns: Vec<usize> = structure.split("<Unknown index=\"").skip(1).map(|s| s[..s.find('"').unwrap()].parse().unwrap()).collect();
     assert_eq!(unknowns, [outputs.clone(), outputs.clone()].concat(), "Outputs then InitialUnknowns");

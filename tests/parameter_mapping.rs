@@ -4,6 +4,8 @@
 use traintrack::fmi2::{Model, Phase};
 use traintrack::traintrack::{Binding, TrainTrack, VarType, VARIABLES};
 
+const ANY_POSITION: [&str; 3] = ["train.x0", "rail.dip.x", "rail.joint.x"];
+
 fn parameters(var_type: VarType) -> Vec<(u32, &'static str)> {
     VARIABLES
         .iter()
@@ -37,9 +39,10 @@ fn each_integer_parameter_writes_and_reads_its_own_field() {
     let mut model = TrainTrack::new();
     // Values each parameter accepts and that differ from every default.
     let value = |name: &str| match name {
-        "contact" | "track.ends" | "solver.method" => 2,
-        "vehicles" => 3,
+        "contact" | "track.ends" | "solver.method" | "wheel.flat.axle" => 2,
+        "vehicles" | "rail.psd" => 3,
         "track.elements" => 123,
+        "rail.psd.seed" => 77,
         other => panic!("no test value for Integer parameter {other}"),
     };
     for &(vr, name) in &integers {
@@ -52,8 +55,8 @@ fn each_integer_parameter_writes_and_reads_its_own_field() {
     }
 }
 
-/// A value out of range is refused at initialization with the parameter's FMU name. Only the
-/// train's start position accepts any finite number.
+/// A value out of range is refused at initialization with the parameter's FMU name. Only
+/// positions along the route accept any finite number (and a seed any integer).
 #[test]
 fn validation_messages_name_the_fmu_variable() {
     let mut refused = 0;
@@ -61,15 +64,15 @@ fn validation_messages_name_the_fmu_variable() {
         let mut model = TrainTrack::new();
         model.set_real(vr, -1e9, Phase::Instantiated).unwrap();
         match model.exit_initialization() {
-            Ok(()) => assert_eq!(name, "train.x0", "{name} = -1e9 was accepted"),
+            Ok(()) => assert!(ANY_POSITION.contains(&name), "{name} = -1e9 was accepted"),
             Err(message) => {
                 assert!(message.starts_with(&format!("invalid {name} = ")), "{name}: {message}");
                 refused += 1;
             }
         }
     }
-    assert_eq!(refused, parameters(VarType::Real).len() - 1);
-    for (vr, name) in parameters(VarType::Integer) {
+    assert_eq!(refused, parameters(VarType::Real).len() - ANY_POSITION.len());
+    for (vr, name) in parameters(VarType::Integer).into_iter().filter(|(_, name)| *name != "rail.psd.seed") {
         let message = TrainTrack::new().set_integer(vr, -7, Phase::Instantiated).err();
         let message = message.unwrap_or_else(|| {
             let mut model = TrainTrack::new();

@@ -4,6 +4,7 @@
 //! nothing downstream re-checks these invariants.
 
 use super::contact::{ContactLaw, ContactModel};
+use super::irregularity::RailConfig;
 use super::settings::SolverSettings;
 use super::validation::{finite, non_negative, number, positive, reject, ConfigError};
 use serde::{Deserialize, Serialize};
@@ -134,6 +135,8 @@ pub struct Config {
     pub x0: f64,
     pub track: TrackConfig,
     pub vehicle: VehicleConfig,
+    /// Rail irregularity along the route and the wheel flat (all off by default).
+    pub rail: RailConfig,
     pub solver: SolverSettings,
     /// Track probe positions, m.
     pub probes: [f64; 3],
@@ -155,6 +158,7 @@ impl Default for Config {
             x0: 0.0,
             track: TrackConfig::default(),
             vehicle: VehicleConfig::default(),
+            rail: RailConfig::default(),
             solver: SolverSettings::default(),
             probes: [25.0, 50.0, 75.0],
             gravity: 9.81,
@@ -174,6 +178,8 @@ impl Config {
         finite("train.x0", self.x0)?;
         self.validate_track()?;
         self.validate_vehicle()?;
+        self.rail.validate()?;
+        self.rail.check_flat_axle(self.vehicles * super::vehicle::WHEELSETS)?;
         self.solver.validate()?;
         self.validate_stability(law)?;
         positive("g", self.gravity)?;

@@ -5,8 +5,10 @@
 //!   W_t  = N q̇ + v N' q,
 //!   W_tt = N q̈ + 2 v N' q̇ + v² N'' q + a N' q.
 //! The map is linear in (q, q̇, q̈), so it gives the rail's motion from a full state, from the
-//! Newmark predictors, or from a step's increment alike.
+//! Newmark predictors, or from a step's increment alike. The irregularity r(s) adds r, v r' and
+//! v² r'' + a r' (the wheel then runs on W + r).
 
+use super::irregularity::RailPoint;
 use super::track::Shape;
 use super::train::TrainMotion;
 
@@ -50,6 +52,12 @@ impl RailMotion {
     /// From a Newmark increment d of the track: q₁ - q* = d, q̇₁ - q̇* = a1 d, q̈₁ = a0 d.
     pub fn of_increment(d: AtWheel, a0: f64, a1: f64, motion: &TrainMotion) -> Self {
         Self::of(d, d.scaled(a1), d.scaled(a0), motion)
+    }
+
+    /// The irregularity r(s) along the path of a wheel at s(t): r, v r', v² r'' + a r'.
+    pub fn of_irregularity(p: RailPoint, motion: &TrainMotion) -> Self {
+        let (v, a) = (motion.speed, motion.acceleration);
+        Self { w: p.r, w_t: v * p.r_x, w_tt: v * v * p.r_xx + a * p.r_x }
     }
 
     pub fn plus(self, other: Self) -> Self {

@@ -37,6 +37,8 @@ pub struct WheelsetResponse {
     pub in_contact: bool,
     /// Position s_j of the axle along the track, m.
     pub position: f64,
+    /// Rail irregularity r under the wheel (the wheel flat included), m.
+    pub irregularity: f64,
 }
 
 /// All responses of one vehicle.
@@ -74,7 +76,8 @@ pub fn wheelset(sys: &System, s: &State, i: usize, j: usize) -> WheelsetResponse
     let (z, z_t, z_tt) = dof(s, axle.dof());
     let p = s.p[axle.index];
     let position = sys.train.axle_position(axle.index, s.motion.x_front);
-    WheelsetResponse { z, z_t, z_tt, p, r: sys.train.axle_load + p, in_contact: s.in_contact[axle.index], position }
+    let irregularity = sys.irregularity.under_axle(axle.index, position).r;
+    WheelsetResponse { z, z_t, z_tt, p, r: sys.train.axle_load + p, in_contact: s.in_contact[axle.index], position, irregularity }
 }
 
 pub fn vehicle(sys: &System, s: &State, i: usize) -> VehicleResponse {
@@ -111,9 +114,11 @@ pub fn energy(sys: &System, s: &State) -> f64 {
     }
     let mut loads = 0.0;
     for j in 0..sys.train.axles() {
-        let w = track_point(sys, s, sys.train.axle_position(j, s.motion.x_front)).w;
+        let position = sys.train.axle_position(j, s.motion.x_front);
+        let w = track_point(sys, s, position).w;
+        let r = sys.irregularity.under_axle(j, position).r;
         let q = sys.train.axle_load;
-        loads += sys.law.energy(s.x[Axle::new(j).dof()] - w, q) - q * w;
+        loads += sys.law.energy(s.x[Axle::new(j).dof()] - w - r, q) - q * w;
     }
     for (shape, f) in sys.moving_loads(s.motion.x_front) {
         loads -= f * shape.interpolate(&s.q);

@@ -3,6 +3,7 @@
 
 use super::config::Config;
 use super::contact::ContactLaw;
+use super::irregularity::Irregularity;
 use super::track::{Shape, Track, TrackMatrices};
 use super::train::Train;
 use super::validation::ConfigError;
@@ -16,6 +17,8 @@ pub struct System {
     pub matrices: TrackMatrices,
     pub train: Train,
     pub vehicle: VehicleMatrices,
+    /// r(x) along the route and the wheel flat.
+    pub irregularity: Irregularity,
     pub bounds: PhysicalBounds,
 }
 
@@ -60,6 +63,7 @@ impl System {
             track,
             train,
             vehicle: vehicle::matrices(&config.vehicle),
+            irregularity: Irregularity::new(&config.rail)?,
         })
     }
 

@@ -20,6 +20,7 @@ pub mod hertz;
 pub mod rigid;
 
 use super::newmark::Newmark;
+use super::irregularity::Irregularity;
 use super::rail::{AtWheel, RailMotion};
 use super::track::{Shape, Track};
 use super::train::{Axle, Train, TrainMotion};
@@ -244,7 +245,7 @@ impl ContactSet {
 
     /// The set for a train whose motion at the end of the step is `motion`, each wheel linearised
     /// where the previous step left it (its contact flag and force P).
-    pub fn update(&mut self, track: &Track, train: &Train, motion: &TrainMotion, in_contact: &[bool], p: &[f64]) {
+    pub fn update(&mut self, track: &Track, train: &Train, rail: &Irregularity, motion: &TrainMotion, in_contact: &[bool], p: &[f64]) {
         self.motion = *motion;
         self.on_track.clear();
         let (law, q) = (self.law, self.axle_load);
@@ -253,7 +254,7 @@ impl ContactSet {
             let shape = track.shape_at(position);
             let axle = Axle::new(j);
             let delta = law.compression_of(p[j], in_contact[j], q);
-            let irregularity = RailMotion::default();
+            let irregularity = RailMotion::of_irregularity(rail.under_axle(j, position), motion);
             *contact = AxleContact { axle, position, shape, in_contact: law.touches(delta, q), spring: law.spring(delta, q), irregularity };
             if let Some(s) = shape {
                 self.on_track.push((axle, s));
