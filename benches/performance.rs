@@ -135,6 +135,10 @@ fn main() {
         );
     }
     let fast = time_per_step(&paper(ContactModel::TwoWayHertz, SolverKind::Fast), 3.0, 20_000);
+    for contact in [ContactModel::OneWayHertz, ContactModel::NonlinearHertz] {
+        let t = time_per_step(&paper(contact, SolverKind::Fast), 3.0, 20_000);
+        println!("| {} vs two-way Hertz step, paper scenario (no lift-off: one iteration; nonlinear: Newton + chord) | {:.2}x ({:.2} us vs {:.2} us) |", contact.name(), t / fast, t * 1e6, fast * 1e6);
+    }
     let floor = floor_per_step(200, 200_000);
     println!("| full step vs floor (predictors + one banded product + corrector over 402 track DOFs) | {:.2}x ({:.2} us vs {:.2} us) |", fast / floor, fast * 1e6, floor * 1e6);
     let bare = time_per_step(&Config { vehicles: 0, ..Config::default() }, 0.1, 50_000);
