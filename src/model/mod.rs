@@ -7,6 +7,7 @@
 pub mod banded;
 pub mod banded_lu;
 pub mod config;
+pub mod inputs;
 pub mod contact;
 pub mod irregularity;
 pub mod newmark;
@@ -24,6 +25,7 @@ pub mod validation;
 pub mod vehicle;
 
 pub use config::{Config, TrackConfig, TrackEnds, VehicleConfig};
+pub use inputs::Inputs;
 pub use contact::{ContactLaw, ContactModel};
 pub use response::{BodyResponse, TrackPoint, VehicleResponse, WheelsetResponse};
 pub use settings::{SolverKind, SolverSettings};

@@ -22,3 +22,15 @@ pub mod vec {
         Vec::<u64>::deserialize(d).map(|v| v.into_iter().map(f64::from_bits).collect())
     }
 }
+
+pub mod pairs {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(v: &[[f64; 2]], s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(v.iter().map(|p| [p[0].to_bits(), p[1].to_bits()]))
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<[f64; 2]>, D::Error> {
+        Vec::<[u64; 2]>::deserialize(d).map(|v| v.into_iter().map(|p| p.map(f64::from_bits)).collect())
+    }
+}

@@ -8,6 +8,7 @@
 
 use super::config::Config;
 use super::contact::{ContactLaw, ContactSet};
+use super::inputs::Inputs;
 use super::response::{self, BodyResponse, TrackPoint, VehicleResponse, WheelsetResponse};
 use super::solver::{SetupError, StepFailure, Steppers};
 use super::state::{Bounded, Clock, OutOfBounds, State};
@@ -163,7 +164,7 @@ impl Simulation {
     }
 
     fn solve_step(&mut self, h: f64) -> Result<(), StepFailure> {
-        let motion = self.state.motion.advanced(h);
+        let motion = self.state.motion.advanced(h, self.state.inputs.train_acceleration);
         let (sys, state) = (&self.system, &mut self.state);
         self.contacts.update(&sys.track, &sys.train, &sys.irregularity, &motion, &state.in_contact, &state.p);
         self.steppers.advance(sys, h, &mut self.contacts, state)?;
@@ -253,6 +254,15 @@ impl Simulation {
 
     pub fn energy(&self) -> f64 {
         response::energy(&self.system, &self.state)
+    }
+
+    /// The host's inputs, held over the following steps.
+    pub fn inputs_mut(&mut self) -> &mut Inputs {
+        &mut self.state.inputs
+    }
+
+    pub fn inputs(&self) -> &Inputs {
+        &self.state.inputs
     }
 
     pub fn state(&self) -> &State {

@@ -7,6 +7,7 @@ use super::contact::ContactSet;
 use super::system::System;
 use super::track::Shape;
 use super::train::{Axle, TrainMotion};
+use super::inputs::Inputs;
 use super::vehicle::DOFS;
 use serde::{Deserialize, Serialize};
 
@@ -50,6 +51,8 @@ pub struct State {
     pub p: Vec<f64>,
     /// Whether each axle's wheel is on the rail.
     pub in_contact: Vec<bool>,
+    /// The host's inputs, held until it sets them again.
+    pub inputs: Inputs,
 }
 
 impl State {
@@ -73,6 +76,7 @@ impl State {
             xdd: vec![0.0; nx],
             p: vec![0.0; axles],
             in_contact: contacts.axles.iter().map(|a| a.in_contact).collect(),
+            inputs: Inputs::zero(sys.train.vehicles),
         };
         initial_accelerations(sys, contacts, &mut state);
         state
@@ -84,7 +88,8 @@ impl State {
         let ok = [&self.q, &self.qd, &self.qdd].iter().all(|v| v.len() == nq)
             && [&self.x, &self.xd, &self.xdd].iter().all(|v| v.len() == nx)
             && self.p.len() == np
-            && self.in_contact.len() == np;
+            && self.in_contact.len() == np
+            && self.inputs.actuator.len() == sys.train.vehicles;
         if ok {
             Ok(())
         } else {
@@ -96,8 +101,10 @@ impl State {
     /// physical state, and count as non-finite too).
     pub fn is_finite(&self) -> bool {
         let m = &self.motion;
-        let scalars = [self.clock.origin, m.x_front, m.x_carry, m.speed, m.acceleration];
-        scalars.iter().all(|x| x.is_finite()) && [&self.q, &self.qd, &self.qdd, &self.x, &self.xd, &self.xdd, &self.p].iter().all(|v| sum_is_finite(v))
+        let scalars = [self.clock.origin, m.x_front, m.x_carry, m.speed, m.acceleration, self.inputs.train_acceleration];
+        scalars.iter().all(|x| x.is_finite())
+            && self.inputs.actuator.iter().flatten().all(|x| x.is_finite())
+            && [&self.q, &self.qd, &self.qdd, &self.x, &self.xd, &self.xdd, &self.p].iter().all(|v| sum_is_finite(v))
     }
 
     /// Sets every value below `tiny` in magnitude to zero (see `SolverSettings::flush_below`).
@@ -138,6 +145,8 @@ impl State {
             to.copy_from_slice(from);
         }
         self.in_contact.copy_from_slice(&other.in_contact);
+        self.inputs.actuator.copy_from_slice(&other.inputs.actuator);
+        self.inputs.train_acceleration = other.inputs.train_acceleration;
     }
 }
 
@@ -235,6 +244,7 @@ mod tests {
             xdd: vec![],
             p: vec![3.5],
             in_contact: vec![true],
+            inputs: Inputs { actuator: vec![[f64::NAN, 1.0]], train_acceleration: -0.5 },
         };
         let back: State = serde_json::from_slice(&serde_json::to_vec(&s).unwrap()).unwrap();
         assert_eq!(back.q.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), s.q.iter().map(|x| x.to_bits()).collect::<Vec<_>>());

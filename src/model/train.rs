@@ -96,14 +96,26 @@ impl TrainMotion {
         Self { x_front, x_carry: 0.0, speed, acceleration: 0.0 }
     }
 
-    /// The motion after h with the acceleration held: exact for a constant a.
-    pub fn advanced(&self, h: f64) -> Self {
-        let (v, a) = (self.speed, self.acceleration);
+    /// The motion after h with the acceleration a held: exact for a constant a. The train never
+    /// runs backwards: braked to a stop within the step, it stands (speed and acceleration 0).
+    pub fn advanced(&self, h: f64, a: f64) -> Self {
+        let v = self.speed;
+        let stops = a < 0.0 && v + a * h <= 0.0;
+        let (moving, a) = if stops { (-v / a, a) } else { (h, a) };
         // Kahan: add the travel and the carried rounding error, keep the new rounding error.
-        let travel = (v * h + 0.5 * a * h * h) - self.x_carry;
+        let travel = (v * moving + 0.5 * a * moving * moving) - self.x_carry;
         let x_front = self.x_front + travel;
         let x_carry = (x_front - self.x_front) - travel;
-        Self { x_front, x_carry, speed: v + a * h, acceleration: a }
+        if stops {
+            Self { x_front, x_carry, speed: 0.0, acceleration: 0.0 }
+        } else {
+            Self { x_front, x_carry, speed: v + a * h, acceleration: a }
+        }
+    }
+
+    /// Whether the train stands still while braked (a stop the host should hear about).
+    pub fn standing(&self) -> bool {
+        self.speed == 0.0
     }
 }
 
@@ -122,17 +134,27 @@ mod tests {
 
     #[test]
     fn constant_acceleration_moves_the_front_by_v_t_plus_half_a_t_squared() {
-        let m = TrainMotion { acceleration: -2.0, ..TrainMotion::start(1.0, 10.0) };
-        let later = m.advanced(0.5).advanced(0.5);
+        let m = TrainMotion::start(1.0, 10.0);
+        let later = m.advanced(0.5, -2.0).advanced(0.5, -2.0);
         assert!((later.x_front - (1.0 + 10.0 - 1.0)).abs() < 1e-12);
         assert!((later.speed - 8.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_braked_train_stops_where_v_squared_over_2a_says_and_stands() {
+        let mut m = TrainMotion::start(0.0, 30.0);
+        for _ in 0..4000 {
+            m = m.advanced(0.01, -1.0);
+        }
+        assert!((m.x_front - 450.0).abs() < 1e-9, "x = {}", m.x_front);
+        assert_eq!((m.speed, m.acceleration), (0.0, 0.0));
     }
 
     #[test]
     fn a_hundred_thousand_steps_land_where_x0_plus_v_t_does() {
         let mut m = TrainMotion::start(0.0, 30.0);
         for _ in 0..100_000 {
-            m = m.advanced(1e-4);
+            m = m.advanced(1e-4, 0.0);
         }
         assert!((m.x_front - 300.0).abs() <= 300.0 * f64::EPSILON, "x_front = {:.17e}", m.x_front);
     }

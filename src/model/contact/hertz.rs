@@ -91,13 +91,13 @@ impl SpringCoupling {
         [self.vehicles[vehicle].t0, Matrix4::zeros(), Matrix4::zeros()]
     }
 
-    /// The increment with the rail held at its prediction is A_vv⁻¹ (-C ẋ* - K x* - E (f + k (V* - W*)));
-    /// then P = f + k (V* + that increment - W*) - T0 d.
-    pub fn predict(&self, vehicle: usize, x: Vector10, v: Vector10, rail: &RailUnderWheels) -> VehiclePrediction {
+    /// The increment with the rail held at its prediction is A_vv⁻¹ (F - C ẋ* - K x* - E (f + k (V* - W*)))
+    /// with F the external forces; then P = f + k (V* + that increment - W*) - T0 d.
+    pub fn predict(&self, vehicle: usize, x: Vector10, v: Vector10, rail: &RailUnderWheels, force: &Vector10) -> VehiclePrediction {
         let l = &self.vehicles[vehicle];
         let squeeze = x.fixed_rows::<WHEELSETS>(SPRUNG) - rail.w();
         let push = l.f + l.k.component_mul(&squeeze);
-        let mut load = -(self.mats.damping * v) - self.mats.stiffness * x;
+        let mut load = force - self.mats.damping * v - self.mats.stiffness * x;
         let mut wheels = load.fixed_rows_mut::<WHEELSETS>(SPRUNG);
         wheels -= push;
         let b_inv_load = self.base_inv * load;

@@ -380,11 +380,12 @@ impl Coupling {
         }
     }
 
-    /// Vehicle i's prediction and p_known, from its predictors (x*, ẋ*) and the predicted rail.
-    pub fn predict(&self, vehicle: usize, x: Vector10, v: Vector10, rail: &RailUnderWheels) -> VehiclePrediction {
+    /// Vehicle i's prediction and p_known, from its predictors (x*, ẋ*), the predicted rail and
+    /// the external (actuator) forces on it.
+    pub fn predict(&self, vehicle: usize, x: Vector10, v: Vector10, rail: &RailUnderWheels, force: &Vector10) -> VehiclePrediction {
         match self {
-            Coupling::Springs(c) => c.predict(vehicle, x, v, rail),
-            Coupling::Rigid(c) => c.predict(x, v, rail),
+            Coupling::Springs(c) => c.predict(vehicle, x, v, rail, force),
+            Coupling::Rigid(c) => c.predict(x, v, rail, force),
         }
     }
 

@@ -81,13 +81,14 @@ impl RigidCoupling {
         ]
     }
 
-    /// The sprung part's increment with the wheelsets held at rest, A_rr⁻¹ (-C_rr ṙ* - K_rr r*),
-    /// and what the sprung part then pushes on the wheelsets.
-    pub fn predict(&self, x: Vector10, v: Vector10, rail: &RailUnderWheels) -> VehiclePrediction {
+    /// The sprung part's increment with the wheelsets held at rest, A_rr⁻¹ (F_r - C_rr ṙ* - K_rr r*)
+    /// with F_r the external forces on it, and what the sprung part then pushes on the wheelsets.
+    /// (External forces act on the sprung part only: the actuators sit between bogies and body.)
+    pub fn predict(&self, x: Vector10, v: Vector10, rail: &RailUnderWheels, force: &Vector10) -> VehiclePrediction {
         let (r, r_t) = (x.fixed_rows::<SPRUNG>(0), v.fixed_rows::<SPRUNG>(0));
         let c = self.mats.damping.fixed_view::<SPRUNG, SPRUNG>(0, 0);
         let k = self.mats.stiffness.fixed_view::<SPRUNG, SPRUNG>(0, 0);
-        let free_r: Vector6 = self.a_rr_inv * (-(c * r_t) - k * r);
+        let free_r: Vector6 = self.a_rr_inv * (force.fixed_rows::<SPRUNG>(0) - c * r_t - k * r);
         let sprung_push = self.c_vr * r_t + self.k_vr * r + self.h_vr * free_r;
         let p_known = -(self.mw * rail.w_tt() + self.d_v * rail.w_t() + self.d_k * rail.w()) - sprung_push;
         let mut free = Vector10::zeros();

@@ -56,8 +56,9 @@ struct Workspace {
     /// u0 = (Φ z0, Φ' z0, Φ'' z0) at each on-track axle.
     u0: Vec<AtWheel>,
     rails: Vec<RailUnderWheels>,
-    /// The vehicles' predictors (x*, ẋ*).
+    /// The vehicles' predictors (x*, ẋ*) and the host's forces on them.
     predictors: Vec<(Vector10, Vector10)>,
+    forces: Vec<Vector10>,
     vehicles: Vec<VehiclePrediction>,
     /// Each vehicle's [T0, T1, T2] for this iteration.
     blocks: Vec<[Matrix4; 3]>,
@@ -87,6 +88,7 @@ impl FastStepper {
             u0: vec![AtWheel::default(); axles],
             rails: vec![RailUnderWheels::default(); vehicles],
             predictors: vec![(Vector10::zeros(), Vector10::zeros()); vehicles],
+            forces: vec![Vector10::zeros(); vehicles],
             vehicles: vec![VehiclePrediction::default(); vehicles],
             blocks: vec![[Matrix4::zeros(); 3]; vehicles],
             flexibility: vec![[0.0; 3]; axles * axles],
@@ -155,6 +157,7 @@ impl FastStepper {
                 (xp[k], vp[k]) = nm.predict(state.x[i], state.xd[i], state.xdd[i]);
             }
             ws.predictors[iv] = (xp, vp);
+            ws.forces[iv] = state.inputs.vehicle_forces(iv, sys.config.vehicle.a);
         }
     }
 
@@ -200,7 +203,7 @@ impl FastStepper {
             changed |= self.coupling.link(iv, &contacts.springs(iv)).map_err(|_| StepFailure::SingularVehicle { vehicle: iv })?;
             ws.blocks[iv] = self.coupling.blocks(iv, &self.nm, &contacts.motion);
             let (xp, vp) = ws.predictors[iv];
-            ws.vehicles[iv] = self.coupling.predict(iv, xp, vp, &ws.rails[iv]);
+            ws.vehicles[iv] = self.coupling.predict(iv, xp, vp, &ws.rails[iv], &ws.forces[iv]);
         }
         Ok(changed)
     }

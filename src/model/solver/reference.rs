@@ -10,6 +10,7 @@
 use crate::model::contact::rigid::constraint_force;
 use super::StepFailure;
 use crate::model::contact::{AxleContact, ContactLaw, ContactSet};
+use crate::model::inputs::Inputs;
 use crate::model::newmark::Newmark;
 use crate::model::rail::{AtWheel, RailMotion};
 use crate::model::state::State;
@@ -80,7 +81,7 @@ fn start_at_prediction(sys: &System, nm: &Newmark, contacts: &mut ContactSet, st
 
 /// The end-of-step unknowns (x, ẋ, ẍ in the unknowns' order) for the current linearisation.
 fn solve(sys: &System, nm: &Newmark, contacts: &ContactSet, state: &State, per_vehicle: usize) -> Result<[Vec<f64>; 3], StepFailure> {
-    let asm = assemble(sys, contacts, per_vehicle);
+    let asm = assemble(sys, contacts, &state.inputs, per_vehicle);
     // Old state in the unknowns' order.
     let pack = |track: &[f64], veh: &[f64]| -> Vec<f64> {
         let mut u = track.to_vec();
@@ -136,7 +137,7 @@ fn relinearise(sys: &System, contacts: &mut ContactSet, x1: &[f64], per_vehicle:
     consistent
 }
 
-fn assemble(sys: &System, contacts: &ContactSet, per_vehicle: usize) -> Assembly {
+fn assemble(sys: &System, contacts: &ContactSet, inputs: &Inputs, per_vehicle: usize) -> Assembly {
     let nt = sys.track.dofs();
     let n = nt + per_vehicle * sys.train.vehicles;
     let mut asm = Assembly { n, mass: vec![], damping: vec![], stiffness: vec![], load: vec![0.0; n] };
@@ -151,6 +152,11 @@ fn assemble(sys: &System, contacts: &ContactSet, per_vehicle: usize) -> Assembly
     let mats = &sys.vehicle;
     for iv in 0..sys.train.vehicles {
         let base = nt + per_vehicle * iv;
+        // The actuators act on the sprung DOFs, which are unknowns with every law.
+        let force = inputs.vehicle_forces(iv, sys.config.vehicle.a);
+        for d in 0..per_vehicle {
+            asm.load[base + d] += force[d];
+        }
         for a in 0..per_vehicle {
             for b in 0..per_vehicle {
                 Assembly::add(&mut asm.mass, base + a, base + b, mats.mass[(a, b)]);

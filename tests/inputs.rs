@@ -1,0 +1,42 @@
+//! The host's inputs: the actuator forces of the active suspension and the train's acceleration.
+
+use traintrack::model::{Config, ContactModel, Simulation};
+
+/// A constant actuator force F at bogie 1 of a vehicle standing on rigid ground: an internal force
+/// pair, so the wheels and bogies do not move; the secondary suspension there takes the stroke
+/// e = F / k2, so the body point above bogie 1 rises by F / k2 and the rear one stays:
+/// zc = -F / (2 k2), phic = -F / (2 a k2) (up is negative).
+#[test]
+fn a_constant_actuator_force_gives_the_static_stroke_f_over_k2() {
+    for contact in [ContactModel::TwoWayHertz, ContactModel::Rigid] {
+        let c = Config { contact, vehicles: 1, speed: 0.0, x0: -10.0, ..Config::default() };
+        let mut sim = Simulation::new(&c).unwrap();
+        let f = 5e3;
+        sim.inputs_mut().actuator[0][0] = f;
+        sim.step(30.0).unwrap();
+        let (k2, a) = (c.vehicle.k2, c.vehicle.a);
+        let body = sim.body(0);
+        let (zc, phic) = (-f / (2.0 * k2), -f / (2.0 * a * k2));
+        let err = |x: f64, y: f64| (x - y).abs() / y.abs();
+        println!("ORACLE static actuator ({contact:?}): body z error = {:.3e} %, pitch {:.3e} %", 100.0 * err(body.z, zc), 100.0 * err(body.phi, phic));
+        assert!(err(body.z, zc) < 1e-6 && err(body.phi, phic) < 1e-6, "{contact:?}: body z {} vs {zc}, phi {} vs {phic}", body.z, body.phi);
+        assert!(sim.bogie(0, 0).z.abs() < 1e-9 * zc.abs() * 1e3, "the bogie stays: {}", sim.bogie(0, 0).z);
+        assert!(sim.wheelset(0, 0).p.abs() < 1e-6 * f, "the wheel loads do not change");
+    }
+}
+
+/// Braking from 60 m/s at -1 m/s²: speed and position follow v0 + a t and v0 t + a t²/2, and the
+/// train stops after v0 / |a| and stands (it never runs backwards).
+#[test]
+fn braking_follows_the_closed_form_kinematics_and_stops() {
+    let c = Config { vehicles: 1, speed: 60.0, x0: -30.0, ..Config::default() };
+    let mut sim = Simulation::new(&c).unwrap();
+    sim.inputs_mut().train_acceleration = -1.0;
+    for k in 1..=70 {
+        sim.step(1.0).unwrap();
+        let t = k as f64;
+        let (v, x) = if t < 60.0 { (60.0 - t, -30.0 + 60.0 * t - 0.5 * t * t) } else { (0.0, -30.0 + 1800.0) };
+        assert!((sim.speed() - v).abs() < 1e-9, "t = {t}: speed {} vs {v}", sim.speed());
+        assert!((sim.x_front() - x).abs() < 1e-7, "t = {t}: x_front {} vs {x}", sim.x_front());
+    }
+}
