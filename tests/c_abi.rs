@@ -1,98 +1,16 @@
 //! The C ABI called directly, as an importer would: instantiation checks, the state machine,
 //! NULL pointers, argument errors with logged messages, FMU states, and panics kept inside.
 
-use libc::{c_char, c_void};
+mod abi;
+
+use abi::*;
+use libc::c_char;
 use std::ffi::{CStr, CString};
 use std::ptr;
-use std::sync::Mutex;
 use traintrack::fmi2::exports::*;
 use traintrack::fmi2::ffi::*;
 use traintrack::fmi2::instance::Instance;
-use traintrack::traintrack::{value_reference, TrainTrack, GUID};
-
-#[derive(Default)]
-struct Log {
-    messages: Mutex<Vec<(Fmi2Status, String, String)>>,
-}
-
-impl Log {
-    fn contains(&self, category: &str, parts: &[&str]) -> bool {
-        let messages = self.messages.lock().unwrap();
-        messages.iter().any(|(_, c, m)| c == category && parts.iter().all(|p| m.contains(p)))
-    }
-    fn dump(&self) -> String {
-        format!("{:#?}", self.messages.lock().unwrap())
-    }
-}
-
-/// Stable Rust cannot define a variadic function. With the System V calling convention a
-/// function with the fixed parameters receives the fixed arguments of a variadic call unchanged,
-/// and the FMU passes no variadic arguments (its messages are escaped printf formats).
-unsafe extern "C" fn record(env: *mut c_void, _name: Fmi2String, status: Fmi2Status, category: Fmi2String, message: Fmi2String) {
-    assert!(!category.is_null(), "a NULL category crashes some importers");
-    let log = &*(env as *const Log);
-    let text = |p: *const c_char| CStr::from_ptr(p).to_string_lossy().into_owned();
-    log.messages.lock().unwrap().push((status, text(category), text(message)));
-}
-
-fn callbacks(log: &Log) -> Fmi2CallbackFunctions {
-    type Fixed = unsafe extern "C" fn(*mut c_void, Fmi2String, Fmi2Status, Fmi2String, Fmi2String);
-    // SAFETY: see `record`.
-    let logger: Fmi2CallbackLogger = unsafe { std::mem::transmute::<Fixed, Fmi2CallbackLogger>(record) };
-    Fmi2CallbackFunctions {
-        logger: Some(logger),
-        allocate_memory: None,
-        free_memory: None,
-        step_finished: None,
-        component_environment: log as *const Log as *mut c_void,
-    }
-}
-
-fn instantiate_with(log: &Log, name: &str, fmu_type: i32, guid: &str, resources: Option<&str>) -> Fmi2Component {
-    let (name, guid) = (CString::new(name).unwrap(), CString::new(guid).unwrap());
-    let resources = resources.map(|r| CString::new(r).unwrap());
-    let functions = callbacks(log);
-    let resources_ptr = resources.as_ref().map_or(ptr::null(), |r| r.as_ptr());
-    unsafe { fmi2Instantiate(name.as_ptr(), fmu_type, guid.as_ptr(), resources_ptr, &functions, FMI2_FALSE, FMI2_FALSE) }
-}
-
-fn instantiate(log: &Log) -> Fmi2Component {
-    let c = instantiate_with(log, "abi", FMI2_CO_SIMULATION, GUID, Some("file:///tmp/res%20dir"));
-    assert!(!c.is_null(), "{}", log.dump());
-    c
-}
-
-fn vr(name: &str) -> u32 {
-    value_reference(name).unwrap_or_else(|| panic!("no variable {name}"))
-}
-
-fn set_real(c: Fmi2Component, name: &str, value: f64) -> Fmi2Status {
-    unsafe { fmi2SetReal(c, &vr(name), 1, &value) }
-}
-
-fn set_integer(c: Fmi2Component, name: &str, value: i32) -> Fmi2Status {
-    unsafe { fmi2SetInteger(c, &vr(name), 1, &value) }
-}
-
-fn get_real(c: Fmi2Component, name: &str) -> f64 {
-    let mut value = f64::NAN;
-    assert_eq!(unsafe { fmi2GetReal(c, &vr(name), 1, &mut value) }, Fmi2Status::Ok);
-    value
-}
-
-/// A small, fast configuration: one vehicle on 20 elements.
-fn initialized(log: &Log) -> Fmi2Component {
-    let c = instantiate(log);
-    assert_eq!(set_integer(c, "vehicles", 1), Fmi2Status::Ok);
-    assert_eq!(set_integer(c, "track.elements", 20), Fmi2Status::Ok);
-    assert_eq!(set_real(c, "train.x0", 10.0), Fmi2Status::Ok);
-    unsafe {
-        assert_eq!(fmi2SetupExperiment(c, FMI2_FALSE, 0.0, 0.0, FMI2_TRUE, 1.0), Fmi2Status::Ok);
-        assert_eq!(fmi2EnterInitializationMode(c), Fmi2Status::Ok);
-        assert_eq!(fmi2ExitInitializationMode(c), Fmi2Status::Ok, "{}", log.dump());
-    }
-    c
-}
+use traintrack::traintrack::{TrainTrack, GUID};
 
 #[test]
 fn instantiate_refuses_wrong_guid_type_name_and_missing_callbacks() {
@@ -331,6 +249,187 @@ fn unsupported_functions_log_why_and_return_error() {
         assert_eq!(fmi2Terminate(c), Fmi2Status::Ok);
         assert_eq!(fmi2Reset(c), Fmi2Status::Ok);
         assert_eq!(fmi2EnterInitializationMode(c), Fmi2Status::Ok);
+        fmi2FreeInstance(c);
+    }
+}
+
+/// What an importer can observe of an instance in initialization mode or later: a few
+/// parameters, outputs and the whole serialized FMU state.
+fn observe(c: Fmi2Component) -> (f64, f64, i32, f64, Vec<u8>) {
+    let values = (get_real(c, "speed"), get_real(c, "track.k"), get_integer(c, "vehicles"), get_real(c, "train.x_front"));
+    (values.0, values.1, values.2, values.3, serialized_state(c))
+}
+
+#[test]
+fn a_refused_set_array_applies_none_of_its_values() {
+    let log = Log::default();
+    let c = instantiate(&log);
+    configure_small(c);
+    unsafe {
+        assert_eq!(fmi2EnterInitializationMode(c), Fmi2Status::Ok);
+        let before = observe(c);
+        let reals = [vr("speed"), vr("track.k"), 100_000];
+        assert_eq!(fmi2SetReal(c, reals.as_ptr(), 3, [12.0, 3e7, 1.0].as_ptr()), Fmi2Status::Error);
+        assert!(log.contains("logStatusError", &["fmi2SetReal", "vr = 100000"]), "{}", log.dump());
+        assert_eq!(fmi2SetReal(c, reals.as_ptr(), 2, [12.0, f64::NAN].as_ptr()), Fmi2Status::Error);
+        assert!(log.contains("logStatusError", &["fmi2SetReal", "track.k = NaN"]));
+        let integers = [vr("vehicles"), vr("contact")];
+        assert_eq!(fmi2SetInteger(c, integers.as_ptr(), 2, [2, 9].as_ptr()), Fmi2Status::Error);
+        assert!(log.contains("logStatusError", &["fmi2SetInteger", "contact = 9"]));
+        let mixed = [vr("vehicles"), vr("speed")];
+        assert_eq!(fmi2SetInteger(c, mixed.as_ptr(), 2, [2, 3].as_ptr()), Fmi2Status::Error);
+        assert!(observe(c) == before, "a refused call changed the instance");
+        // The same arrays without the bad element are applied whole.
+        assert_eq!(fmi2SetReal(c, reals.as_ptr(), 2, [12.0, 3e7].as_ptr()), Fmi2Status::Ok);
+        assert_eq!((get_real(c, "speed"), get_real(c, "track.k")), (12.0, 3e7));
+        fmi2FreeInstance(c);
+    }
+}
+
+#[test]
+fn debug_logging_with_an_unknown_category_switches_nothing() {
+    let log = Log::default();
+    let c = instantiate(&log);
+    let (events, unknown) = (CString::new("logEvents").unwrap(), CString::new("logEverything").unwrap());
+    unsafe {
+        assert_eq!(fmi2SetDebugLogging(c, FMI2_TRUE, 2, [events.as_ptr(), unknown.as_ptr()].as_ptr()), Fmi2Status::Error);
+        assert!(log.contains("logStatusError", &["unknown log category \"logEverything\""]));
+        configure_small(c);
+        assert_eq!(fmi2EnterInitializationMode(c), Fmi2Status::Ok);
+        assert_eq!(fmi2ExitInitializationMode(c), Fmi2Status::Ok);
+        assert!(!log.contains("logEvents", &["initialized"]), "logEvents was switched on by a refused call");
+        fmi2FreeInstance(c);
+    }
+}
+
+const FATAL: u8 = 5;
+
+#[test]
+fn a_crafted_state_whose_phase_does_not_fit_is_refused() {
+    let log = Log::default();
+    let c = initialized(&log);
+    let stepped = serialized_state(c);
+    let fresh = {
+        let c = instantiate(&log);
+        let bytes = serialized_state(c);
+        unsafe { fmi2FreeInstance(c) };
+        bytes
+    };
+    let (instantiated, initialization, step_complete, terminated, error) = (0u8, 1u8, 2u8, 3u8, 4u8);
+    let refused = [
+        (&stepped, FATAL, "phase Fatal"),
+        (&stepped, instantiated, "Instantiated"),
+        (&fresh, step_complete, "StepComplete"),
+        (&fresh, terminated, "Terminated"),
+        (&fresh, error, "Error"),
+    ];
+    for (bytes, phase, why) in refused {
+        log.clear();
+        assert_eq!(deserialize_and_set(c, &crafted(bytes, PHASE_AT, &[phase])), Fmi2Status::Error, "phase {phase}");
+        assert!(log.contains("logStatusError", &["fmi2DeSerializeFMUstate", why]), "phase {phase}: {}", log.dump());
+    }
+    assert!(serialized_state(c) == stepped, "a refused state changed the instance");
+    for bytes in [&stepped, &fresh] {
+        assert_eq!(deserialize_and_set(c, &crafted(bytes, PHASE_AT, &[initialization])), Fmi2Status::Ok, "{}", log.dump());
+    }
+    assert_eq!(unsafe { fmi2Reset(c) }, Fmi2Status::Ok);
+    unsafe { fmi2FreeInstance(c) };
+}
+
+#[test]
+fn a_crafted_state_with_bad_times_is_refused() {
+    let log = Log::default();
+    let c = initialized(&log);
+    let bytes = serialized_state(c);
+    let refused = [
+        (crafted(&bytes, TIME_AT, &f64::NAN.to_le_bytes()), "time = NaN"),
+        (crafted(&bytes, START_AT, &f64::INFINITY.to_le_bytes()), "startTime = inf"),
+        (crafted(&bytes, STOP_AT, &f64::NAN.to_le_bytes()), "stopTime = NaN"),
+        (crafted(&bytes, STOP_AT, &(-1.0f64).to_le_bytes()), "stopTime = -1"),
+        (crafted(&bytes, START_AT, &1.0f64.to_le_bytes()), "time = 0"),
+    ];
+    for (bad, why) in refused {
+        assert_eq!(deserialize_and_set(c, &bad), Fmi2Status::Error, "{why}");
+        assert!(log.contains("logStatusError", &["fmi2DeSerializeFMUstate", why]), "{why}: {}", log.dump());
+    }
+    let no_stop = crafted(&bytes, STOP_DEFINED_AT, &[0]);
+    assert_eq!(deserialize_and_set(c, &no_stop), Fmi2Status::Ok, "{}", log.dump());
+    unsafe { fmi2FreeInstance(c) };
+}
+
+#[test]
+fn a_step_that_needs_too_many_substeps_is_refused_and_changes_nothing() {
+    let log = Log::default();
+    let c = initialized_at(&log, 0.0, None);
+    let before = serialized_state(c);
+    unsafe {
+        for h in [1e300, 1e4, 100.0 + 1e-3] {
+            assert_eq!(fmi2DoStep(c, 0.0, h, FMI2_TRUE), Fmi2Status::Error, "h = {h}");
+            assert!(serialized_state(c) == before, "h = {h} changed the instance");
+        }
+        assert!(log.contains("logStatusError", &["fmi2DoStep", "communicationStepSize = 10000", "solver.dt = 0.0001", "100000000 substeps", "1000000"]), "{}", log.dump());
+        assert_eq!(fmi2DoStep(c, 0.0, 1e-3, FMI2_TRUE), Fmi2Status::Ok, "still in StepComplete at t = 0");
+        fmi2FreeInstance(c);
+    }
+}
+
+#[test]
+fn the_communication_point_must_match_closely_at_any_magnitude() {
+    let log = Log::default();
+    let c = initialized_at(&log, 1e10, None);
+    unsafe {
+        for point in [1e10 + 1.0, 1e10 - 1.0, 1e10 + 1e-3] {
+            assert_eq!(fmi2DoStep(c, point, 10.0, FMI2_TRUE), Fmi2Status::Error, "point {point}");
+        }
+        assert!(log.contains("logStatusError", &["currentCommunicationPoint = 10000000001", "instance time 10000000000"]), "{}", log.dump());
+        assert_eq!(fmi2DoStep(c, 1e10, 10.0, FMI2_TRUE), Fmi2Status::Ok, "{}", log.dump());
+        assert_eq!(instance_time(c), 1e10 + 10.0);
+        fmi2FreeInstance(c);
+    }
+}
+
+#[test]
+fn floating_point_drift_of_an_importer_is_accepted() {
+    let log = Log::default();
+    let c = initialized_at(&log, 0.0, None);
+    unsafe {
+        // Ten seconds in one step put the instance exactly at 10; ECOS, having added 1 ms ten
+        // thousand times, calls the same point 9.999999999999831 (95 ulps below).
+        assert_eq!(fmi2DoStep(c, 0.0, 10.0, FMI2_TRUE), Fmi2Status::Ok, "{}", log.dump());
+        assert_eq!(fmi2DoStep(c, 9.999999999999831, 1e-3, FMI2_TRUE), Fmi2Status::Ok, "{}", log.dump());
+        assert_eq!(instance_time(c), 9.999999999999831 + 1e-3, "the instance adopts the importer's time");
+        fmi2FreeInstance(c);
+    }
+    // An importer computing t0 + n h while the instance adds h to the previous point.
+    let c = initialized_at(&log, 1000.0, None);
+    let h = 1e-3;
+    for n in 0..200 {
+        let point = 1000.0 + n as f64 * h;
+        assert_eq!(unsafe { fmi2DoStep(c, point, h, FMI2_TRUE) }, Fmi2Status::Ok, "step {n}: {}", log.dump());
+    }
+    unsafe { fmi2FreeInstance(c) };
+}
+
+#[test]
+fn time_that_cannot_advance_is_refused() {
+    let log = Log::default();
+    let c = instantiate(&log);
+    unsafe {
+        assert_eq!(fmi2SetupExperiment(c, FMI2_FALSE, 0.0, 1e300, FMI2_FALSE, 0.0), Fmi2Status::Error);
+        assert!(log.contains("logStatusError", &["fmi2SetupExperiment", "startTime = 1e300"]), "{}", log.dump());
+        assert_eq!(fmi2SetupExperiment(c, FMI2_FALSE, 0.0, 1e10, FMI2_TRUE, 1e10 + 1e-6), Fmi2Status::Error);
+        assert!(log.contains("logStatusError", &["fmi2SetupExperiment", "stopTime"]), "{}", log.dump());
+        fmi2FreeInstance(c);
+    }
+    let c = initialized_at(&log, 1e10, None);
+    unsafe {
+        // ulp(1e10) = 1.9e-6 s: a step of 1e-7 s would leave the time where it is, one of 1e-3 s
+        // would be rounded by 0.1 %.
+        for h in [1e-7, 1e-3] {
+            assert_eq!(fmi2DoStep(c, 1e10, h, FMI2_TRUE), Fmi2Status::Error, "h = {h}");
+        }
+        assert!(log.contains("logStatusError", &["fmi2DoStep", "communicationStepSize = 0.001", "cannot be resolved"]), "{}", log.dump());
+        assert_eq!(instance_time(c), 1e10);
         fmi2FreeInstance(c);
     }
 }
