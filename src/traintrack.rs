@@ -180,37 +180,67 @@ fn integer_param(c: &Config, p: Param) -> Option<i32> {
     })
 }
 
-fn set_integer_param(c: &mut Config, p: Param, value: i32) -> Result<(), String> {
+/// An accepted Integer parameter value, ready to be written into `Config`.
+enum IntegerValue {
+    Contact(ContactModel),
+    Vehicles(usize),
+    TrackElements(usize),
+    TrackEnds(TrackEnds),
+    Solver(SolverKind),
+}
+
+/// The Integer value `value` of parameter `p`, or why it is refused.
+fn integer_value(p: Param, value: i32) -> Result<IntegerValue, String> {
     let out_of_range = |name: &str, expected: &str| format!("{name} = {value}: expected {expected}");
-    match p {
-        Param::Contact => {
-            c.contact = ContactModel::from_index(value.into())
-                .ok_or_else(|| out_of_range("contact", "1 (two-way Hertz), 2 (rigid), 3 (one-way Hertz) or 4 (nonlinear Hertz)"))?
-        }
+    Ok(match p {
+        Param::Contact => IntegerValue::Contact(
+            ContactModel::from_index(value.into())
+                .ok_or_else(|| out_of_range("contact", "1 (two-way Hertz), 2 (rigid), 3 (one-way Hertz) or 4 (nonlinear Hertz)"))?,
+        ),
         Param::Vehicles => {
             if !(0..=MAX_VEHICLES as i32).contains(&value) {
                 let expected = format!("0..={MAX_VEHICLES} (the FMU has outputs for {MAX_VEHICLES} vehicles)");
                 return Err(out_of_range("vehicles", &expected));
             }
-            c.vehicles = value as usize
+            IntegerValue::Vehicles(value as usize)
         }
         // The upper limit is Config::validate's; here only what fits a usize.
-        Param::TrackElements => {
-            c.track.elements = usize::try_from(value).map_err(|_| out_of_range("track.elements", "a number of elements >= 2"))?
-        }
-        Param::TrackEnds => {
-            c.track.ends = TrackEnds::from_index(value.into()).ok_or_else(|| out_of_range("track.ends", "1 (simply supported) or 2 (clamped)"))?
-        }
-        Param::SolverMethod => {
-            c.solver = match value {
-                1 => SolverKind::Fast,
-                2 => SolverKind::Reference,
-                _ => return Err(out_of_range("solver.method", "1 (fast) or 2 (reference)")),
-            }
-        }
+        Param::TrackElements => IntegerValue::TrackElements(
+            usize::try_from(value).map_err(|_| out_of_range("track.elements", "a number of elements >= 2"))?,
+        ),
+        Param::TrackEnds => IntegerValue::TrackEnds(
+            TrackEnds::from_index(value.into()).ok_or_else(|| out_of_range("track.ends", "1 (simply supported) or 2 (clamped)"))?,
+        ),
+        Param::SolverMethod => IntegerValue::Solver(match value {
+            1 => SolverKind::Fast,
+            2 => SolverKind::Reference,
+            _ => return Err(out_of_range("solver.method", "1 (fast) or 2 (reference)")),
+        }),
         _ => unreachable!("the generated table types {p:?} as Real"),
+    })
+}
+
+fn set_integer_param(c: &mut Config, value: IntegerValue) {
+    match value {
+        IntegerValue::Contact(contact) => c.contact = contact,
+        IntegerValue::Vehicles(n) => c.vehicles = n,
+        IntegerValue::TrackElements(n) => c.track.elements = n,
+        IntegerValue::TrackEnds(ends) => c.track.ends = ends,
+        IntegerValue::Solver(solver) => c.solver = solver,
     }
-    Ok(())
+}
+
+/// At most this many internal steps of solver.dt in one fmi2DoStep: bounds the time one call
+/// can take (a few seconds on a small track); a longer step is refused before it starts.
+pub const MAX_SUBSTEPS_PER_CALL: u64 = 1_000_000;
+
+/// A count of substeps as a reader wants it: whole digits, or an exponent when huge.
+fn substep_count(n: f64) -> String {
+    if n < 1e15 {
+        format!("{}", n as u64)
+    } else {
+        format!("{n:e}")
+    }
 }
 
 fn output_real(sim: &Simulation, o: Output) -> f64 {
@@ -280,6 +310,21 @@ impl TrainTrack {
         }
     }
 
+    /// The parameter `vr` names, if `var_type`'s API can set it in `phase`.
+    fn settable(vr: u32, var_type: VarType, phase: Phase) -> Result<(&'static Variable, Param), String> {
+        let var = typed(vr, var_type)?;
+        Ok((var, Self::parameter(vr, var, phase)?))
+    }
+
+    /// The Real parameter `vr` names, if `value` may be written to it in `phase`.
+    fn real_parameter(vr: u32, value: f64, phase: Phase) -> Result<Param, String> {
+        let (var, p) = Self::settable(vr, VarType::Real, phase)?;
+        if !value.is_finite() {
+            return Err(format!("{} = {value}: expected a finite number", var.name));
+        }
+        Ok(p)
+    }
+
     fn output(&mut self, var: &Variable) -> Result<(Output, &Simulation), String> {
         match var.binding {
             Binding::Output(o) => {
@@ -304,28 +349,36 @@ impl Model for TrainTrack {
         Self { config: Config::default(), simulation: None }
     }
 
+    fn check_real(&self, vr: u32, value: f64, phase: Phase) -> Result<(), String> {
+        Self::real_parameter(vr, value, phase).map(|_| ())
+    }
+
+    fn check_integer(&self, vr: u32, value: i32, phase: Phase) -> Result<(), String> {
+        let (_, p) = Self::settable(vr, VarType::Integer, phase)?;
+        integer_value(p, value).map(|_| ())
+    }
+
+    /// Every Boolean variable is an output, so this refuses them all.
+    fn check_boolean(&self, vr: u32, _value: bool, phase: Phase) -> Result<(), String> {
+        Self::settable(vr, VarType::Boolean, phase).map(|_| ())
+    }
+
     fn set_real(&mut self, vr: u32, value: f64, phase: Phase) -> Result<(), String> {
-        let var = typed(vr, VarType::Real)?;
-        let p = Self::parameter(vr, var, phase)?;
-        if !value.is_finite() {
-            return Err(format!("{} = {value}: expected a finite number", var.name));
-        }
+        let p = Self::real_parameter(vr, value, phase)?;
         *real_field(&mut self.config, p).expect("Real parameters have a Real field") = value;
         self.simulation = None;
         Ok(())
     }
 
     fn set_integer(&mut self, vr: u32, value: i32, phase: Phase) -> Result<(), String> {
-        let var = typed(vr, VarType::Integer)?;
-        let p = Self::parameter(vr, var, phase)?;
-        set_integer_param(&mut self.config, p, value)?;
+        let (_, p) = Self::settable(vr, VarType::Integer, phase)?;
+        set_integer_param(&mut self.config, integer_value(p, value)?);
         self.simulation = None;
         Ok(())
     }
 
-    fn set_boolean(&mut self, vr: u32, _value: bool, phase: Phase) -> Result<(), String> {
-        let var = typed(vr, VarType::Boolean)?;
-        Self::parameter(vr, var, phase).map(|_| ())
+    fn set_boolean(&mut self, vr: u32, value: bool, phase: Phase) -> Result<(), String> {
+        self.check_boolean(vr, value, phase)
     }
 
     fn get_real(&mut self, vr: u32) -> Result<f64, String> {
@@ -353,6 +406,34 @@ impl Model for TrainTrack {
 
     fn exit_initialization(&mut self) -> Result<(), String> {
         self.simulation().map(|_| ())
+    }
+
+    fn check_step(&self, h: f64) -> Result<(), String> {
+        let dt = self.config.dt;
+        let substeps = (h / dt).ceil();
+        if substeps <= MAX_SUBSTEPS_PER_CALL as f64 {
+            return Ok(());
+        }
+        Err(format!(
+            "communicationStepSize = {h} needs {} substeps of solver.dt = {dt}; at most {MAX_SUBSTEPS_PER_CALL} per fmi2DoStep (steps up to {} s)",
+            substep_count(substeps),
+            MAX_SUBSTEPS_PER_CALL as f64 * dt
+        ))
+    }
+
+    fn check_snapshot(snapshot: &Snapshot, phase: Phase) -> Result<(), String> {
+        let built = snapshot.simulation.is_some();
+        let fits = match phase {
+            Phase::Instantiated => !built,
+            Phase::InitializationMode => true,
+            Phase::StepComplete | Phase::Terminated | Phase::Error => built,
+            Phase::Fatal => false,
+        };
+        if fits {
+            return Ok(());
+        }
+        let has = if built { "has a simulation" } else { "has no simulation" };
+        Err(format!("the state is in phase {} but {has}; it does not fit that phase", phase.name()))
     }
 
     fn do_step(&mut self, h: f64) -> Result<(), String> {

@@ -101,7 +101,7 @@ fn do_step_checks_step_size_and_communication_point_and_snaps_time() {
         assert_eq!(fmi2DoStep(c, 0.5, 1e-3, FMI2_TRUE), Fmi2Status::Error);
         assert!(log.contains("logStatusError", &["currentCommunicationPoint = 0.5", "instance time 0"]));
         assert_eq!(fmi2DoStep(c, 0.0, 1.5e-4, FMI2_TRUE), Fmi2Status::Ok, "{}", log.dump());
-        // Within the relative tolerance of 1e-9 the importer's time is accepted and adopted.
+        // Within the tolerance (256 ulps of t plus 1e-9 h) the importer's time is accepted and adopted.
         assert_eq!(fmi2DoStep(c, 1.5e-4 + 1e-13, 0.7e-3, FMI2_TRUE), Fmi2Status::Ok);
         let mut t = 0.0;
         assert_eq!(fmi2GetRealStatus(c, FMI2_LAST_SUCCESSFUL_TIME, &mut t), Fmi2Status::Ok);

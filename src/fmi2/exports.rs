@@ -10,7 +10,7 @@
 #![allow(non_snake_case, clippy::missing_safety_doc)]
 
 use super::ffi::*;
-use super::instance::{Category, Instance, Logger, CATEGORIES, NOT_FATAL};
+use super::instance::{check_fmu_state, Category, Instance, Logger, CATEGORIES, NOT_FATAL};
 use super::state::{self, FmuState};
 use super::uri::resource_path;
 use super::{Model, Phase};
@@ -174,15 +174,20 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
             inst.logger.set_all(on);
             return Fmi2Status::Ok;
         }
+        // All names are checked before any category is switched: a refused call changes nothing.
+        let mut chosen = Vec::with_capacity(names.len());
         for &name in names {
             let Some(name) = c_str(name) else { return inst.fail(F, "a category name is NULL") };
             match Category::from_name(&name) {
-                Some(category) => inst.logger.set_enabled(category, on),
+                Some(category) => chosen.push(category),
                 None => {
                     let known: Vec<&str> = CATEGORIES.iter().map(|c| c.c_name().to_str().unwrap_or("")).collect();
                     return inst.fail(F, &format!("unknown log category \"{name}\"; declared: {}", known.join(", ")));
                 }
             }
+        }
+        for category in chosen {
+            inst.logger.set_enabled(category, on);
         }
         Fmi2Status::Ok
     })
@@ -235,16 +240,20 @@ unsafe fn get<T>(
     })
 }
 
-unsafe fn set<T: Copy + std::fmt::Debug>(
+/// The model's check and setter for one value type, as [`Instance::set_values`] takes them.
+type Check<T> = fn(&M, u32, T, Phase) -> Result<(), String>;
+type Setter<T> = fn(&mut M, u32, T, Phase) -> Result<(), String>;
+
+unsafe fn set<T: Copy>(
     c: Fmi2Component,
     function: &str,
     vr: *const Fmi2ValueReference,
     nvr: size_t,
     value: *const T,
-    setter: impl Fn(&mut M, u32, T, Phase) -> Result<(), String>,
+    (check, setter): (Check<T>, Setter<T>),
 ) -> Fmi2Status {
     guarded(c, function, |inst: &mut Instance<M>| match (input(vr, nvr), input(value, nvr)) {
-        (Some(vrs), Some(values)) => inst.set_values(function, vrs, values, setter),
+        (Some(vrs), Some(values)) => inst.set_values(function, vrs, values, check, setter),
         _ => null_argument(inst, function, "vr or value", nvr),
     })
 }
@@ -271,22 +280,26 @@ pub unsafe extern "C" fn fmi2GetString(c: Fmi2Component, vr: *const Fmi2ValueRef
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetReal(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: size_t, value: *const Fmi2Real) -> Fmi2Status {
-    set(c, "fmi2SetReal", vr, nvr, value, |m, vr, v, phase| m.set_real(vr, v, phase))
+    set(c, "fmi2SetReal", vr, nvr, value, (M::check_real, M::set_real))
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetInteger(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: size_t, value: *const Fmi2Integer) -> Fmi2Status {
-    set(c, "fmi2SetInteger", vr, nvr, value, |m, vr, v, phase| m.set_integer(vr, v, phase))
+    set(c, "fmi2SetInteger", vr, nvr, value, (M::check_integer, M::set_integer))
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetBoolean(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: size_t, value: *const Fmi2Boolean) -> Fmi2Status {
-    set(c, "fmi2SetBoolean", vr, nvr, value, |m, vr, v, phase| m.set_boolean(vr, v != FMI2_FALSE, phase))
+    let check: Check<Fmi2Boolean> = |m, vr, v, phase| m.check_boolean(vr, v != FMI2_FALSE, phase);
+    let setter: Setter<Fmi2Boolean> = |m, vr, v, phase| m.set_boolean(vr, v != FMI2_FALSE, phase);
+    set(c, "fmi2SetBoolean", vr, nvr, value, (check, setter))
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetString(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: size_t, value: *const Fmi2String) -> Fmi2Status {
-    set(c, "fmi2SetString", vr, nvr, value, |_, vr, _, _| Err(format!("vr = {vr}: the model has no String variables")))
+    let no_strings: Check<Fmi2String> = |_, vr, _, _| Err(format!("vr = {vr}: the model has no String variables"));
+    let unreachable: Setter<Fmi2String> = |_, _, _, _| unreachable!("the check refuses every String value");
+    set(c, "fmi2SetString", vr, nvr, value, (no_strings, unreachable))
 }
 
 #[no_mangle]
@@ -406,7 +419,9 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
 fn decode_state(bytes: &[u8]) -> Result<State, String> {
     let (layer, model_bytes) = state::deserialize(bytes, M::GUID)?;
     let model = M::deserialize(model_bytes)?;
-    Ok(FmuState { phase: layer.phase, time: layer.time, start_time: layer.start_time, stop_time: layer.stop_time, model })
+    let state = FmuState { phase: layer.phase, time: layer.time, start_time: layer.start_time, stop_time: layer.stop_time, model };
+    check_fmu_state::<M>(&state)?;
+    Ok(state)
 }
 
 fn unsupported(c: Fmi2Component, function: &str, why: &str) -> Fmi2Status {

@@ -87,12 +87,44 @@ impl Logger {
     }
 }
 
-/// Relative tolerance for currentCommunicationPoint against the instance time (importers
-/// accumulate time in floating point).
-const TIME_TOLERANCE: f64 = 1e-9;
+/// The distance from |t| to the next larger double: the resolution of the time near t.
+fn ulp(t: f64) -> f64 {
+    let magnitude = t.abs();
+    f64::from_bits(magnitude.to_bits() + 1) - magnitude
+}
 
-fn times_match(a: f64, b: f64) -> bool {
-    (a - b).abs() <= TIME_TOLERANCE * a.abs().max(b.abs()).max(1.0)
+/// A step must span at least 2^20 ulps of the time it starts from, so that t + h is t advanced
+/// by h to about one part in a million (and never t itself).
+const MIN_STEP_ULPS: f64 = (1u64 << 20) as f64;
+
+fn smallest_resolvable_step(t: f64) -> f64 {
+    MIN_STEP_ULPS * ulp(t)
+}
+
+/// Beyond 2^40 s (35,000 years) only steps longer than 256 s can be resolved: such a startTime
+/// is a mistake, not an experiment.
+const MAX_START_TIME: f64 = (1u64 << 40) as f64;
+
+/// currentCommunicationPoint may differ from the instance time by this many ulps of the time,
+/// plus this fraction of the step. Importers that add h to their own time or compute t0 + n h
+/// stay within a few ulps of the instance (which adopts each point it is given); ECOS's
+/// 9.999999999999831 for 10 is 95 ulps. A fixed relative tolerance would let a point 1 s off
+/// pass at t = 1e10.
+const POINT_TOLERANCE_ULPS: f64 = 256.0;
+const POINT_TOLERANCE_OF_STEP: f64 = 1e-9;
+
+fn point_tolerance(t: f64, h: f64) -> f64 {
+    POINT_TOLERANCE_ULPS * ulp(t) + POINT_TOLERANCE_OF_STEP * h
+}
+
+fn points_match(a: f64, b: f64, h: f64) -> bool {
+    (a - b).abs() <= point_tolerance(a.abs().max(b.abs()), h)
+}
+
+/// Consistency of a state the importer hands back: the layer's fields and the model's part.
+pub fn check_fmu_state<M: Model>(state: &FmuState<M::Snapshot>) -> Result<(), String> {
+    state.check_layer()?;
+    M::check_snapshot(&state.model, state.phase)
 }
 
 pub struct Instance<M: Model> {
@@ -158,8 +190,23 @@ impl<M: Model> Instance<M> {
         if !start_time.is_finite() {
             return self.fail(F, &format!("startTime = {start_time} must be finite"));
         }
+        if start_time.abs() > MAX_START_TIME {
+            let message = format!(
+                "startTime = {start_time:e} is beyond +-2^40 s = {MAX_START_TIME}, where a step must be longer than {} s to advance the time",
+                smallest_resolvable_step(MAX_START_TIME)
+            );
+            return self.fail(F, &message);
+        }
         if let Some(stop) = stop_time.filter(|s| !(s.is_finite() && *s >= start_time)) {
             return self.fail(F, &format!("stopTime = {stop} must be finite and >= startTime = {start_time}"));
+        }
+        let shortest = smallest_resolvable_step(start_time);
+        if let Some(stop) = stop_time.filter(|s| *s > start_time && s - start_time < shortest) {
+            let message = format!(
+                "stopTime = {stop} is {} s after startTime = {start_time}; at that time a step must be at least {shortest} s to be resolved",
+                stop - start_time
+            );
+            return self.fail(F, &message);
         }
         self.start_time = start_time;
         self.stop_time = stop_time;
@@ -199,7 +246,7 @@ impl<M: Model> Instance<M> {
         if let Err(status) = self.expect(F, &[Phase::StepComplete]) {
             return status;
         }
-        if let Err(message) = self.check_step(current_point, h) {
+        if let Err(message) = self.check_step(current_point, h).and_then(|()| self.model.check_step(h)) {
             return self.fail(F, &message);
         }
         match self.model.do_step(h) {
@@ -219,14 +266,21 @@ impl<M: Model> Instance<M> {
         if !(h.is_finite() && h > 0.0) {
             return Err(format!("communicationStepSize = {h} must be a finite number > 0"));
         }
-        if !(current_point.is_finite() && times_match(current_point, self.time)) {
+        if !(current_point.is_finite() && points_match(current_point, self.time, h)) {
             return Err(format!(
-                "currentCommunicationPoint = {current_point} differs from the instance time {}; expected the end of the previous step (relative tolerance {TIME_TOLERANCE})",
-                self.time
+                "currentCommunicationPoint = {current_point} differs from the instance time {} by more than {:e} s; expected the end of the previous step",
+                self.time,
+                point_tolerance(self.time, h)
+            ));
+        }
+        let shortest = smallest_resolvable_step(current_point);
+        if h < shortest {
+            return Err(format!(
+                "communicationStepSize = {h} cannot be resolved at t = {current_point}: there a step must be at least {shortest} s"
             ));
         }
         match self.stop_time {
-            Some(stop) if current_point + h > stop && !times_match(current_point + h, stop) => {
+            Some(stop) if current_point + h > stop && !points_match(current_point + h, stop, h) => {
                 Err(format!("the step to t = {} would pass stopTime = {stop} given in fmi2SetupExperiment", current_point + h))
             }
             _ => Ok(()),
@@ -259,20 +313,27 @@ impl<M: Model> Instance<M> {
         Fmi2Status::Ok
     }
 
-    /// Applies `set` to each (vr, value) pair; stops at the first rejected value.
-    pub fn set_values<T: Copy + std::fmt::Debug>(
+    /// Checks every (vr, value) pair, then applies them all: a refused call changes nothing.
+    pub fn set_values<T: Copy>(
         &mut self,
         function: &str,
         vrs: &[u32],
         values: &[T],
+        check: impl Fn(&M, u32, T, Phase) -> Result<(), String>,
         set: impl Fn(&mut M, u32, T, Phase) -> Result<(), String>,
     ) -> Fmi2Status {
         if let Err(status) = self.expect(function, SETTABLE) {
             return status;
         }
-        for (&vr, &value) in vrs.iter().zip(values) {
+        let pairs = || vrs.iter().copied().zip(values.iter().copied());
+        if let Err(message) = pairs().try_for_each(|(vr, value)| check(&self.model, vr, value, self.phase)) {
+            return self.fail(function, &message);
+        }
+        for (vr, value) in pairs() {
+            // Part of the array is applied by now: a refusal here breaks the model's contract,
+            // and the panic closes the instance (fmi2Fatal) rather than leave it half-set.
             if let Err(message) = set(&mut self.model, vr, value, self.phase) {
-                return self.fail(function, &message);
+                panic!("vr = {vr} passed the check but was refused: {message}");
             }
         }
         Fmi2Status::Ok
@@ -317,9 +378,10 @@ impl<M: Model> Instance<M> {
         if let Err(status) = self.expect(function, NOT_FATAL) {
             return status;
         }
-        if let Err(message) = self.model.restore(&state.model) {
+        if let Err(message) = check_fmu_state::<M>(state).and_then(|()| self.model.restore(&state.model)) {
             return self.fail(function, &message);
         }
+        // Assigned only now that the model has accepted its part: a refused state changes nothing.
         self.phase = state.phase;
         self.time = state.time;
         self.start_time = state.start_time;
@@ -338,11 +400,21 @@ mod tests {
     }
 
     #[test]
-    fn communication_points_match_relative_to_magnitude() {
-        assert!(times_match(9.999999999999831, 10.0));
-        assert!(times_match(0.0, 1e-10));
-        assert!(!times_match(0.0, 1e-8));
-        assert!(!times_match(1000.0, 1000.0 + 1e-5));
+    fn communication_points_match_within_ulps_of_the_time_and_a_sliver_of_the_step() {
+        assert!(points_match(9.999999999999831, 10.0, 1e-3));
+        assert!(points_match(0.0, 1e-13, 1e-3));
+        assert!(!points_match(0.0, 1e-10, 1e-3));
+        assert!(!points_match(1000.0, 1000.0 + 1e-5, 1e-3));
+        assert!(points_match(1e10, 1e10 + 256.0 * ulp(1e10), 10.0));
+        assert!(!points_match(1e10, 1e10 + 1e-3, 10.0));
+    }
+
+    #[test]
+    fn ulp_is_the_gap_to_the_next_double() {
+        assert_eq!(ulp(1.0), f64::EPSILON);
+        assert_eq!(ulp(-1.0), f64::EPSILON);
+        assert_eq!(ulp(1e10), 1.0 / (1u64 << 19) as f64);
+        assert!(ulp(0.0) > 0.0);
     }
 
     #[test]

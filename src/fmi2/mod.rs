@@ -45,6 +45,14 @@ pub trait Model: Sized {
 
     /// A model with every parameter at its start value.
     fn new() -> Self;
+    /// Whether `set_real` would accept the value, without changing anything. The answer depends
+    /// only on (vr, value, phase), never on other values of the same call: the layer checks a
+    /// whole array before it applies any element, so a refused call changes nothing.
+    fn check_real(&self, vr: u32, value: f64, phase: Phase) -> Result<(), String>;
+    fn check_integer(&self, vr: u32, value: i32, phase: Phase) -> Result<(), String>;
+    fn check_boolean(&self, vr: u32, value: bool, phase: Phase) -> Result<(), String>;
+    /// Applies a value; refuses exactly what `check_real` refuses (the layer treats a refusal
+    /// after a passed check as an internal error).
     fn set_real(&mut self, vr: u32, value: f64, phase: Phase) -> Result<(), String>;
     fn set_integer(&mut self, vr: u32, value: i32, phase: Phase) -> Result<(), String>;
     fn set_boolean(&mut self, vr: u32, value: bool, phase: Phase) -> Result<(), String>;
@@ -53,9 +61,16 @@ pub trait Model: Sized {
     fn get_boolean(&mut self, vr: u32) -> Result<bool, String>;
     /// Called by fmi2ExitInitializationMode: check the parameters and build the simulation.
     fn exit_initialization(&mut self) -> Result<(), String>;
-    /// Advances by any h > 0 (the layer has checked h and the communication point).
+    /// Whether a step of h (finite, > 0, already checked by the layer) is one the model takes,
+    /// e.g. within its work limit; a refusal is an argument error that changes nothing.
+    fn check_step(&self, h: f64) -> Result<(), String>;
+    /// Advances by h after `check_step` accepted it; an error here is a failed step.
     fn do_step(&mut self, h: f64) -> Result<(), String>;
     fn snapshot(&self) -> Self::Snapshot;
+    /// Whether a snapshot can be the model's part of an FMU state in `phase` (e.g. a model that
+    /// is built in every phase after initialization). Deserialized states are crafted bytes
+    /// until this accepts them.
+    fn check_snapshot(snapshot: &Self::Snapshot, phase: Phase) -> Result<(), String>;
     fn restore(&mut self, snapshot: &Self::Snapshot) -> Result<(), String>;
     fn serialize(snapshot: &Self::Snapshot) -> Vec<u8>;
     fn deserialize(bytes: &[u8]) -> Result<Self::Snapshot, String>;

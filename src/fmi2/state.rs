@@ -18,6 +18,35 @@ pub struct FmuState<S> {
     pub model: S,
 }
 
+impl<S> FmuState<S> {
+    /// The layer's fields fit together. A checksum only proves the bytes are intact; crafted
+    /// bytes with a valid checksum still need this.
+    pub fn check_layer(&self) -> Result<(), String> {
+        if self.phase == Phase::Fatal {
+            // fmi2GetFMUstate refuses a Fatal instance, and a restored Fatal would refuse fmi2Reset.
+            return Err("the state has phase Fatal, which no FMU state can have".into());
+        }
+        for (name, t) in [("time", self.time), ("startTime", self.start_time)] {
+            if !t.is_finite() {
+                return Err(format!("the state's {name} = {t} is not finite"));
+            }
+        }
+        if let Some(stop) = self.stop_time.filter(|s| !(s.is_finite() && *s >= self.start_time)) {
+            return Err(format!("the state's stopTime = {stop} must be finite and >= its startTime = {}", self.start_time));
+        }
+        // The time starts at startTime on fmi2EnterInitializationMode and only grows.
+        if self.phase != Phase::Instantiated && self.time < self.start_time {
+            return Err(format!(
+                "the state's time = {} is before its startTime = {} in phase {}",
+                self.time,
+                self.start_time,
+                self.phase.name()
+            ));
+        }
+        Ok(())
+    }
+}
+
 const MAGIC: &[u8; 8] = b"FMI2STAT";
 const FORMAT_VERSION: u32 = 1;
 const HEADER_LEN: usize = 8 + 4 + 8 + 8;
