@@ -124,6 +124,9 @@ fn points_match(a: f64, b: f64, h: f64) -> bool {
 /// Consistency of a state the importer hands back: the layer's fields and the model's part.
 pub fn check_fmu_state<M: Model>(state: &FmuState<M::Snapshot>) -> Result<(), String> {
     state.check_layer()?;
+    if state.start_time.abs() > MAX_START_TIME {
+        return Err(format!("the state's startTime = {:e} is beyond +-2^40 s, which fmi2SetupExperiment refuses", state.start_time));
+    }
     M::check_snapshot(&state.model, state.phase)
 }
 

@@ -30,8 +30,11 @@ fn percent_decode(s: &str) -> Result<String, String> {
     while i < bytes.len() {
         if bytes[i] == b'%' {
             let hex = s.get(i + 1..i + 3).ok_or_else(|| format!("truncated percent escape in \"{s}\""))?;
-            let byte = u8::from_str_radix(hex, 16).map_err(|_| format!("bad percent escape %{hex} in \"{s}\""))?;
-            out.push(byte);
+            // Two hex digits exactly (RFC 3986): from_str_radix alone would also take "+f".
+            if !hex.bytes().all(|b| b.is_ascii_hexdigit()) {
+                return Err(format!("bad percent escape %{hex} in \"{s}\"; expected % and two hex digits"));
+            }
+            out.push(u8::from_str_radix(hex, 16).expect("two hex digits"));
             i += 3;
         } else {
             out.push(bytes[i]);
@@ -58,5 +61,14 @@ mod tests {
         assert!(resource_path("file://server/share").is_err());
         assert!(resource_path("file:///a%2").is_err());
         assert!(resource_path("file:///a%zz").is_err());
+    }
+
+    /// Found by the fuzz target resource_uri: "%+c" was decoded as the byte 0x0c.
+    #[test]
+    fn a_percent_escape_needs_two_hex_digits() {
+        for uri in ["file:///C%+c;", "file:///a%-1", "file:///a%+1b"] {
+            assert!(resource_path(uri).unwrap_err().contains("two hex digits"), "{uri}");
+        }
+        assert_eq!(resource_path("file:///%2B%2b").unwrap(), PathBuf::from("/++"));
     }
 }
