@@ -433,3 +433,25 @@ fn time_that_cannot_advance_is_refused() {
         fmi2FreeInstance(c);
     }
 }
+
+/// A state whose parameters differ from the instance's and whose vectors do not fit them: the
+/// model rebuilds its simulation for the new parameters, then refuses the vectors; the layer
+/// puts the instance back as it was.
+#[test]
+fn a_state_the_model_refuses_while_restoring_changes_nothing() {
+    use traintrack::fmi2::state::{self, FmuState};
+    use traintrack::fmi2::{Model, Phase};
+    let log = Log::default();
+    let c = initialized(&log);
+    assert_eq!(unsafe { fmi2DoStep(c, 0.0, 1e-3, FMI2_TRUE) }, Fmi2Status::Ok);
+    let bytes = serialized_state(c);
+    let (layer, model_bytes) = state::deserialize(&bytes, GUID).unwrap();
+    let mut snapshot = TrainTrack::deserialize(model_bytes).unwrap();
+    snapshot.config.speed = 31.0;
+    snapshot.simulation.as_mut().unwrap().track[0].pop();
+    let crafted_state = FmuState { phase: Phase::StepComplete, time: layer.time, start_time: 0.0, stop_time: layer.stop_time, model: () };
+    let crafted_bytes = state::serialize(&crafted_state, GUID, TrainTrack::serialize(&snapshot));
+    assert_eq!(deserialize_and_set(c, &crafted_bytes), Fmi2Status::Error);
+    assert!(serialized_state(c) == bytes, "a refused state changed the instance");
+    unsafe { fmi2FreeInstance(c) };
+}

@@ -1,5 +1,6 @@
 //! fmi2DeSerializeFMUstate on arbitrary bytes and, when it accepts them, fmi2SetFMUstate, output
-//! reads and a short fmi2DoStep: no crash, no panic (fmi2Fatal), no memory error.
+//! reads and a short fmi2DoStep: no crash, no panic (fmi2Fatal), no memory error, and a refused
+//! fmi2SetFMUstate leaves the instance's state as it was.
 //!
 //! The first byte picks the form of the rest: 0 passes it on raw (exercising the envelope checks:
 //! magic, version, guid hash, length, checksum); anything else seals it as the payload of a valid
@@ -51,9 +52,23 @@ fn not_fatal(status: Fmi2Status, call: &str) -> Fmi2Status {
     status
 }
 
+/// The instance's current FMU state, serialized: what a refused call must leave unchanged.
+unsafe fn current_state(c: Fmi2Component) -> Vec<u8> {
+    let mut state: Fmi2FmuState = ptr::null_mut();
+    assert_eq!(fmi2GetFMUstate(c, &mut state), Fmi2Status::Ok);
+    let mut size = 0;
+    assert_eq!(fmi2SerializedFMUstateSize(c, state, &mut size), Fmi2Status::Ok);
+    let mut bytes = vec![0u8; size];
+    assert_eq!(fmi2SerializeFMUstate(c, state, bytes.as_mut_ptr() as *mut Fmi2Byte, size), Fmi2Status::Ok);
+    assert_eq!(fmi2FreeFMUstate(c, &mut state), Fmi2Status::Ok);
+    bytes
+}
+
 /// What an importer does with a state it got back: set it, read, step.
 unsafe fn use_state(c: Fmi2Component, state: Fmi2FmuState) {
+    let before = current_state(c);
     if not_fatal(fmi2SetFMUstate(c, state), "fmi2SetFMUstate") != Fmi2Status::Ok {
+        assert!(current_state(c) == before, "a refused fmi2SetFMUstate changed the instance");
         return;
     }
     let vrs = ["train.x_front", "probe[1].w", "vehicle[1].wheelset[1].P"].map(|n| value_reference(n).unwrap());

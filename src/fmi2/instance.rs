@@ -381,7 +381,16 @@ impl<M: Model> Instance<M> {
         if let Err(status) = self.expect(function, NOT_FATAL) {
             return status;
         }
-        if let Err(message) = check_fmu_state::<M>(state).and_then(|()| self.model.restore(&state.model)) {
+        if let Err(message) = check_fmu_state::<M>(state) {
+            return self.fail(function, &message);
+        }
+        let before = self.model.snapshot();
+        if let Err(message) = self.model.restore(&state.model) {
+            // The model may have taken part of the state before refusing the rest: put back
+            // what it had, so a refused state changes nothing whatever the model does.
+            if let Err(rollback) = self.model.restore(&before) {
+                panic!("the model refused its own state after refusing another ({message}): {rollback}");
+            }
             return self.fail(function, &message);
         }
         // Assigned only now that the model has accepted its part: a refused state changes nothing.

@@ -67,9 +67,9 @@ pub trait Model: Sized {
     /// Advances by h after `check_step` accepted it; an error here is a failed step.
     fn do_step(&mut self, h: f64) -> Result<(), String>;
     fn snapshot(&self) -> Self::Snapshot;
-    /// Whether a snapshot can be the model's part of an FMU state in `phase` (e.g. a model that
-    /// is built in every phase after initialization). Deserialized states are crafted bytes
-    /// until this accepts them.
+    /// Whether a snapshot fits an FMU state in `phase` (e.g. the model must be built in every
+    /// phase after initialization) and holds what `restore` can take. Called before `restore`
+    /// and on every deserialized state, whose bytes may be crafted even with a valid checksum.
     fn check_snapshot(snapshot: &Self::Snapshot, phase: Phase) -> Result<(), String>;
     fn restore(&mut self, snapshot: &Self::Snapshot) -> Result<(), String>;
     fn serialize(snapshot: &Self::Snapshot) -> Vec<u8>;
