@@ -186,6 +186,10 @@ fn write_units(d: &Description, x: &mut String) {
 }
 
 fn write_types(d: &Description, x: &mut String) {
+    // TypeDefinitions needs at least one SimpleType: none, no element.
+    if d.enumerations.is_empty() {
+        return;
+    }
     x.push_str("  <TypeDefinitions>\n");
     for e in &d.enumerations {
         writeln!(x, "    <SimpleType name=\"{}\">\n      <Enumeration>", e.name).unwrap();
@@ -225,12 +229,16 @@ fn write_structure(vars: &[Variable], x: &mut String) {
         .iter()
         .enumerate()
         .filter(|(_, v)| v.causality == "output")
-        .map(|(i, _)| format!("      <Unknown index=\"{}\"/>\n", i + 1))
+        .map(|(i, _)| format!("      <Unknown index=\"{}\" dependencies=\"\"/>\n", i + 1))
         .collect();
-    // In Co-Simulation the initial unknowns are exactly the outputs (all initial="calculated").
+    let initial: String = outputs.replace(" dependencies=\"\"", "");
+    // No output depends on an input at the same instant: outputs are read from the state, and an
+    // input acts over the following step (dependencies=""). In Co-Simulation the initial unknowns
+    // are exactly the outputs (all initial="calculated"), from the parameters (no dependencies
+    // attribute: all).
     writeln!(
         x,
-        "  <ModelStructure>\n    <Outputs>\n{outputs}    </Outputs>\n    <InitialUnknowns>\n{outputs}    </InitialUnknowns>\n  </ModelStructure>"
+        "  <ModelStructure>\n    <Outputs>\n{outputs}    </Outputs>\n    <InitialUnknowns>\n{initial}    </InitialUnknowns>\n  </ModelStructure>"
     )
     .unwrap();
 }
@@ -364,6 +372,12 @@ fn markdown(d: &Description, vars: &[Variable]) -> String {
         };
         let (unit, start) = (v.unit.as_deref().unwrap_or(""), v.start.as_deref().unwrap_or(""));
         writeln!(m, "| `{}` | {} | {} | {} | {} |", v.name, md(&r#type), md(unit), md(start), md(&v.description)).unwrap();
+    }
+    writeln!(m, "\nInputs (settable before, during and after initialization; held over a communication step):\n").unwrap();
+    m.push_str("| name | for | unit | start | description |\n| --- | --- | --- | --- | --- |\n");
+    for v in vars.iter().filter(|v| v.causality == "input") {
+        let (unit, start) = (v.unit.as_deref().unwrap_or(""), v.start.as_deref().unwrap_or(""));
+        writeln!(m, "| `{}` | {} | {} | {} | {} |", v.name, v.indices.join(", "), md(unit), md(start), md(&v.description)).unwrap();
     }
     writeln!(m, "\nOutputs (those of vehicles beyond `vehicles` stay 0, contact false):\n").unwrap();
     m.push_str("| name | for | type | unit | description |\n| --- | --- | --- | --- | --- |\n");

@@ -43,5 +43,7 @@ def test_interface_names_exist(model_description):
                 "probe[3].x", "probe[2].a", "vehicle[16].body.phi", "vehicle[16].bogie[2].a",
                 "vehicle[16].wheelset[4].contact", "vehicle[1].wheelset[1].R", "train.x_front", "train.speed"]
     assert not [n for n in required if n not in names]
-    contact = next(v for v in model_description.modelVariables if v.name == "contact")
-    assert [i.value for i in contact.declaredType.items] == ["1", "2", "3", "4"]
+    # Integer codes with min/max (libcosim, ECOS and SSP parameter sets ignore Enumerations).
+    for name, codes in [("contact", (1, 4)), ("track.ends", (1, 2)), ("solver.method", (1, 2))]:
+        v = next(v for v in model_description.modelVariables if v.name == name)
+        assert v.type == "Integer" and (int(v.min), int(v.max)) == codes, (name, v.type, v.min, v.max)

@@ -4,8 +4,9 @@
 
 use crate::fmi2::{Model, Phase};
 use crate::model::config::MAX_VEHICLES;
+use crate::model::validation::number;
 use crate::model::irregularity::Spectrum;
-use crate::model::{Config, ContactModel, Simulation, SolverKind, State, TrackEnds};
+use crate::model::{Config, ContactModel, Inputs, Simulation, SolverKind, State, TrackEnds};
 use serde::{Deserialize, Serialize};
 
 /// The FMI API a variable is read and written through (Enumerations use the Integer API).
@@ -85,12 +86,19 @@ pub enum Output {
     BodyPhi(usize),
     BodyA(usize),
     BodyAlpha(usize),
+    BodyV(usize),
+    BodyOmega(usize),
     BogieZ(usize, usize),
     BogiePhi(usize, usize),
     BogieA(usize, usize),
     BogieAlpha(usize, usize),
+    BogieV(usize, usize),
+    BogieOmega(usize, usize),
+    BogieStroke(usize, usize),
     WheelsetZ(usize, usize),
     WheelsetA(usize, usize),
+    WheelsetV(usize, usize),
+    WheelsetX(usize, usize),
     WheelsetP(usize, usize),
     WheelsetR(usize, usize),
     WheelsetIrregularity(usize, usize),
@@ -100,9 +108,17 @@ pub enum Output {
     WheelsOff,
 }
 
+/// An input a host sets between steps; indices are 0-based (vehicle, bogie).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Input {
+    Actuator(usize, usize),
+    TrainAcceleration,
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Binding {
     Param(Param),
+    Input(Input),
     Output(Output),
 }
 
@@ -113,7 +129,7 @@ pub struct Variable {
 }
 
 mod generated {
-    use super::{Binding, Output, Param, VarType, Variable};
+    use super::{Binding, Input, Output, Param, VarType, Variable};
     include!(concat!(env!("OUT_DIR"), "/variables.rs"));
 }
 pub use generated::{DEFAULT_EXPERIMENT, GUID, MODEL_IDENTIFIER, VARIABLES};
@@ -288,12 +304,19 @@ fn output_real(sim: &Simulation, o: Output) -> f64 {
         Output::BodyPhi(i) => sim.body(i).phi,
         Output::BodyA(i) => sim.body(i).z_tt,
         Output::BodyAlpha(i) => sim.body(i).phi_tt,
+        Output::BodyV(i) => sim.body(i).z_t,
+        Output::BodyOmega(i) => sim.body(i).phi_t,
         Output::BogieZ(i, k) => sim.bogie(i, k).z,
         Output::BogiePhi(i, k) => sim.bogie(i, k).phi,
         Output::BogieA(i, k) => sim.bogie(i, k).z_tt,
         Output::BogieAlpha(i, k) => sim.bogie(i, k).phi_tt,
+        Output::BogieV(i, k) => sim.bogie(i, k).z_t,
+        Output::BogieOmega(i, k) => sim.bogie(i, k).phi_t,
+        Output::BogieStroke(i, k) => sim.stroke(i, k),
         Output::WheelsetZ(i, j) => sim.wheelset(i, j).z,
         Output::WheelsetA(i, j) => sim.wheelset(i, j).z_tt,
+        Output::WheelsetV(i, j) => sim.wheelset(i, j).z_t,
+        Output::WheelsetX(i, j) => sim.wheelset(i, j).position,
         Output::WheelsetP(i, j) => sim.wheelset(i, j).p,
         Output::WheelsetR(i, j) => sim.wheelset(i, j).r,
         Output::WheelsetIrregularity(i, j) => sim.wheelset(i, j).irregularity,
@@ -333,17 +356,54 @@ fn check_fmu_config(config: &Config) -> Result<(), String> {
     Ok(())
 }
 
-/// Everything that determines the model's future: the parameters and, once built, the simulation.
+/// Inputs as the setters leave them: one pair of actuator forces per vehicle with outputs, finite.
+fn check_fmu_inputs(inputs: &Inputs) -> Result<(), String> {
+    if inputs.actuator.len() != MAX_VEHICLES {
+        return Err(format!("the state has actuator inputs for {} vehicles; the FMU has {MAX_VEHICLES}", inputs.actuator.len()));
+    }
+    if !(inputs.train_acceleration.is_finite() && inputs.actuator.iter().flatten().all(|f| f.is_finite())) {
+        return Err("the state holds non-finite inputs".into());
+    }
+    Ok(())
+}
+
+/// Everything that determines the model's future: the parameters, the inputs and, once built,
+/// the simulation.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Snapshot {
     pub config: Config,
+    pub inputs: Inputs,
     pub simulation: Option<State>,
 }
 
-/// The FMU's model: parameters until initialization, then the simulation built from them.
+/// The FMU's model: parameters until initialization, then the simulation built from them. The
+/// inputs exist for every vehicle the FMU has outputs for; the simulation takes those of its train.
 pub struct TrainTrack {
     config: Config,
+    inputs: Inputs,
     simulation: Option<Simulation>,
+}
+
+/// What a Real write goes to.
+#[derive(Clone, Copy, Debug)]
+enum RealTarget {
+    Param(Param),
+    Input(Input),
+}
+
+fn input_field(inputs: &mut Inputs, i: Input) -> &mut f64 {
+    match i {
+        Input::Actuator(vehicle, bogie) => &mut inputs.actuator[vehicle][bogie],
+        Input::TrainAcceleration => &mut inputs.train_acceleration,
+    }
+}
+
+/// The host's inputs of the vehicles the simulation has.
+fn apply_inputs(sim: &mut Simulation, inputs: &Inputs) {
+    let target = sim.inputs_mut();
+    let n = target.actuator.len();
+    target.actuator.copy_from_slice(&inputs.actuator[..n]);
+    target.train_acceleration = inputs.train_acceleration;
 }
 
 impl TrainTrack {
@@ -351,7 +411,9 @@ impl TrainTrack {
     /// initialization mode show the initial state).
     fn simulation(&mut self) -> Result<&mut Simulation, String> {
         if self.simulation.is_none() {
-            self.simulation = Some(Simulation::new(&self.config).map_err(|e| e.to_string())?);
+            let mut sim = Simulation::new(&self.config).map_err(|e| e.to_string())?;
+            apply_inputs(&mut sim, &self.inputs);
+            self.simulation = Some(sim);
         }
         Ok(self.simulation.as_mut().expect("built above"))
     }
@@ -360,6 +422,7 @@ impl TrainTrack {
     fn parameter(vr: u32, var: &Variable, phase: Phase) -> Result<Param, String> {
         match (var.binding, phase) {
             (Binding::Output(_), _) => Err(format!("vr = {vr} ({}) is an output; outputs cannot be set", var.name)),
+            (Binding::Input(_), _) => Err(format!("vr = {vr} ({}) is a Real input; set it with fmi2SetReal", var.name)),
             (Binding::Param(p), Phase::Instantiated | Phase::InitializationMode) => Ok(p),
             (Binding::Param(_), _) => Err(format!(
                 "{} is a fixed parameter; it can be set only before fmi2ExitInitializationMode, not in state {}",
@@ -375,13 +438,21 @@ impl TrainTrack {
         Ok((var, Self::parameter(vr, var, phase)?))
     }
 
-    /// The Real parameter `vr` names, if `value` may be written to it in `phase`.
-    fn real_parameter(vr: u32, value: f64, phase: Phase) -> Result<Param, String> {
-        let (var, p) = Self::settable(vr, VarType::Real, phase)?;
+    /// The Real parameter or input `vr` names, if `value` may be written to it in `phase`. Inputs
+    /// are settable between steps too; parameters only before the simulation exists.
+    fn real_target(vr: u32, value: f64, phase: Phase) -> Result<RealTarget, String> {
+        let var = typed(vr, VarType::Real)?;
+        let target = match (var.binding, phase) {
+            (Binding::Input(i), Phase::Instantiated | Phase::InitializationMode | Phase::StepComplete) => RealTarget::Input(i),
+            (Binding::Input(_), _) => {
+                return Err(format!("{} is an input; it can be set before, during and after initialization, not in state {}", var.name, phase.name()))
+            }
+            (Binding::Param(_) | Binding::Output(_), _) => RealTarget::Param(Self::parameter(vr, var, phase)?),
+        };
         if !value.is_finite() {
             return Err(format!("{} = {value}: expected a finite number", var.name));
         }
-        Ok(p)
+        Ok(target)
     }
 
     fn output(&mut self, var: &Variable) -> Result<(Output, &Simulation), String> {
@@ -391,7 +462,7 @@ impl TrainTrack {
                 let sim = self.simulation().map_err(|e| format!("{name} cannot be computed: {e}"))?;
                 Ok((o, sim))
             }
-            Binding::Param(_) => unreachable!("parameters are answered from the configuration"),
+            Binding::Param(_) | Binding::Input(_) => unreachable!("parameters and inputs are answered from their values"),
         }
     }
 
@@ -405,11 +476,11 @@ impl Model for TrainTrack {
     type Snapshot = Snapshot;
 
     fn new() -> Self {
-        Self { config: Config::default(), simulation: None }
+        Self { config: Config::default(), inputs: Inputs::zero(MAX_VEHICLES), simulation: None }
     }
 
     fn check_real(&self, vr: u32, value: f64, phase: Phase) -> Result<(), String> {
-        Self::real_parameter(vr, value, phase).map(|_| ())
+        Self::real_target(vr, value, phase).map(|_| ())
     }
 
     fn check_integer(&self, vr: u32, value: i32, phase: Phase) -> Result<(), String> {
@@ -423,9 +494,18 @@ impl Model for TrainTrack {
     }
 
     fn set_real(&mut self, vr: u32, value: f64, phase: Phase) -> Result<(), String> {
-        let p = Self::real_parameter(vr, value, phase)?;
-        *real_field(&mut self.config, p).expect("Real parameters have a Real field") = value;
-        self.simulation = None;
+        match Self::real_target(vr, value, phase)? {
+            RealTarget::Param(p) => {
+                *real_field(&mut self.config, p).expect("Real parameters have a Real field") = value;
+                self.simulation = None;
+            }
+            RealTarget::Input(i) => {
+                *input_field(&mut self.inputs, i) = value;
+                if let Some(sim) = self.simulation.as_mut() {
+                    apply_inputs(sim, &self.inputs);
+                }
+            }
+        }
         Ok(())
     }
 
@@ -442,17 +522,21 @@ impl Model for TrainTrack {
 
     fn get_real(&mut self, vr: u32) -> Result<f64, String> {
         let var = typed(vr, VarType::Real)?;
-        if let Binding::Param(p) = var.binding {
-            return Ok(*real_field(&mut self.config, p).expect("Real parameters have a Real field"));
+        match var.binding {
+            Binding::Param(p) => Ok(*real_field(&mut self.config, p).expect("Real parameters have a Real field")),
+            Binding::Input(i) => Ok(*input_field(&mut self.inputs, i)),
+            Binding::Output(_) => {
+                let (o, sim) = self.output(var)?;
+                Ok(output_real(sim, o))
+            }
         }
-        let (o, sim) = self.output(var)?;
-        Ok(output_real(sim, o))
     }
 
     fn get_integer(&mut self, vr: u32) -> Result<i32, String> {
         let var = typed(vr, VarType::Integer)?;
         match var.binding {
             Binding::Param(p) => Ok(integer_param(&self.config, p).expect("Integer parameters have an Integer field")),
+            Binding::Input(i) => unreachable!("the generated table types input {i:?} as Real"),
             Binding::Output(_) => {
                 let (o, sim) = self.output(var)?;
                 Ok(output_integer(sim, o))
@@ -492,20 +576,32 @@ impl Model for TrainTrack {
         Err(format!("the state is in phase {} but {has}; it does not fit that phase", phase.name()))
     }
 
-    fn do_step(&mut self, h: f64) -> Result<(), String> {
-        self.simulation()?.step(h).map_err(|e| e.to_string())
+    fn do_step(&mut self, h: f64) -> Result<Option<String>, String> {
+        let sim = self.simulation()?;
+        let moving = sim.speed() > 0.0;
+        sim.step(h).map_err(|e| e.to_string())?;
+        let stopped = moving && sim.speed() == 0.0;
+        Ok(stopped.then(|| {
+            format!(
+                "the train stopped (train.x_front = {} m): braked by train.acceleration = {} m/s2 it stands; it never runs backwards",
+                number(sim.x_front()),
+                number(sim.inputs().train_acceleration)
+            )
+        }))
     }
 
     fn snapshot(&self) -> Snapshot {
-        Snapshot { config: self.config.clone(), simulation: self.simulation.as_ref().map(|s| s.state().clone()) }
+        Snapshot { config: self.config.clone(), inputs: self.inputs.clone(), simulation: self.simulation.as_ref().map(|s| s.state().clone()) }
     }
 
     /// Atomic: the snapshot is checked as strictly as parameters from setters (the same
     /// validation) and its state against the simulation it builds; nothing changes on an error.
     fn restore(&mut self, snapshot: &Snapshot) -> Result<(), String> {
         check_fmu_config(&snapshot.config)?;
+        check_fmu_inputs(&snapshot.inputs)?;
         let Some(state) = &snapshot.simulation else {
             self.config = snapshot.config.clone();
+            self.inputs = snapshot.inputs.clone();
             self.simulation = None;
             return Ok(());
         };
@@ -524,6 +620,8 @@ impl Model for TrainTrack {
             self.simulation = rebuilt;
         }
         self.config = snapshot.config.clone();
+        self.inputs = snapshot.inputs.clone();
+        apply_inputs(self.simulation.as_mut().expect("restored above"), &self.inputs);
         Ok(())
     }
 

@@ -4,24 +4,27 @@ the contact models. Nothing here repeats a number of model.md: it is all read fr
 
 import math
 import os
+import re
 import shutil
 import zipfile
 from dataclasses import dataclass
 
 from fmpy import read_model_description
 
-# The FMU's enumeration ContactModel, by the names it declares (checked against the XML on load).
-CONTACT = {"two_way_Hertz": 1, "rigid": 2}
-HERTZ, RIGID = CONTACT["two_way_Hertz"], CONTACT["rigid"]
+# The codes of the FMU's Integer parameter `contact`, by name (checked against the XML on load:
+# its description lists "1 two-way Hertz ..., 2 rigid, ...").
+CONTACT = {"two-way Hertz": 1, "rigid": 2, "one-way Hertz": 3, "nonlinear Hertz": 4}
+HERTZ, RIGID = CONTACT["two-way Hertz"], CONTACT["rigid"]
 XML = "modelDescription.xml"
 
 
 def contact_codes(md):
-    """The ContactModel enumeration of a model description: item name -> code."""
-    for t in md.typeDefinitions:
-        if t.name == "ContactModel":
-            return {item.name: int(item.value) for item in t.items}
-    raise ValueError("the model description declares no ContactModel enumeration")
+    """The contact-law codes the description of the `contact` parameter declares: name -> code."""
+    contact = next((v for v in md.modelVariables if v.name == "contact"), None)
+    if contact is None:
+        raise ValueError("the model description has no `contact` parameter")
+    pairs = re.findall(r"(\d) ((?:two-way |one-way |nonlinear )?Hertz|rigid)", contact.description or "")
+    return {name: int(code) for code, name in pairs}
 
 
 @dataclass(frozen=True)
@@ -34,7 +37,7 @@ class Model:
         declared = contact_codes(md)
         wrong = {n: c for n, c in CONTACT.items() if declared.get(n) != c}
         if wrong:
-            raise ValueError(f"contact codes {wrong} disagree with the FMU's ContactModel {declared}")
+            raise ValueError(f"contact codes {wrong} disagree with the FMU's `contact` description {declared}")
         start = {v.name: float(v.start) for v in md.modelVariables
                  if v.causality == "parameter" and v.type in ("Real", "Integer")}
         return cls(start)

@@ -70,8 +70,8 @@ fn outputs_are_listed_in_model_structure_and_calculated() {
     let elements = scalar_variables();
     let outputs: Vec<usize> =
         (1..=elements.len()).filter(|&i| attribute(elements[i - 1], "causality") == Some("output")).collect();
-    // 3 probes x 3 + 16 vehicles x (4 body + 2 x 4 bogie + 4 x 6 wheelset) + 3 train outputs.
-    assert_eq!(outputs.len(), 9 + 16 * 36 + 3);
+    // 3 probes x 3 + 16 vehicles x (6 body + 2 x 7 bogie + 4 x 8 wheelset) + 3 train outputs.
+    assert_eq!(outputs.len(), 9 + 16 * 52 + 3);
     let structure = &MODEL_DESCRIPTION_XML[MODEL_DESCRIPTION_XML.find("<ModelStructure>").unwrap()..];
     let unknowns: Vec<usize> = structure.split("<Unknown index=\"").skip(1).map(|s| s[..s.find('"').unwrap()].parse().unwrap()).collect();
     assert_eq!(unknowns, [outputs.clone(), outputs.clone()].concat(), "Outputs then InitialUnknowns");
@@ -79,6 +79,11 @@ fn outputs_are_listed_in_model_structure_and_calculated() {
         assert!(attribute(elements[i - 1], "start").is_none(), "calculated output {i} must not have a start");
     }
     assert_eq!(elements.len(), VARIABLES.len());
+    // No output feeds through from an input at the same instant (inputs act over the next step).
+    let outputs_block = &structure[..structure.find("</Outputs>").unwrap()];
+    assert_eq!(outputs_block.matches("dependencies=\"\"").count(), outputs.len());
+    let inputs = elements.iter().filter(|e| attribute(e, "causality") == Some("input")).count();
+    assert_eq!(inputs, 1 + 16 * 2, "train.acceleration and two actuators per vehicle");
 }
 
 #[test]

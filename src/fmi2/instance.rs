@@ -253,9 +253,12 @@ impl<M: Model> Instance<M> {
             return self.fail(F, &message);
         }
         match self.model.do_step(h) {
-            Ok(()) => {
+            Ok(note) => {
                 // Snap to the requested point so importer and FMU never drift apart.
                 self.time = current_point + h;
+                if let Some(note) = note {
+                    self.logger.log(Fmi2Status::Warning, Category::StatusWarning, &format!("{F} to t = {}: {note}", self.time));
+                }
                 Fmi2Status::Ok
             }
             Err(message) => {

@@ -64,8 +64,10 @@ pub trait Model: Sized {
     /// Whether a step of h (finite, > 0, already checked by the layer) is one the model takes,
     /// e.g. within its work limit; a refusal is an argument error that changes nothing.
     fn check_step(&self, h: f64) -> Result<(), String>;
-    /// Advances by h after `check_step` accepted it; an error here is a failed step.
-    fn do_step(&mut self, h: f64) -> Result<(), String>;
+    /// Advances by h after `check_step` accepted it; an error here is a failed step. Ok(Some(note))
+    /// is a step that succeeded with something the host should hear about (logged as a warning;
+    /// the call still returns fmi2OK).
+    fn do_step(&mut self, h: f64) -> Result<Option<String>, String>;
     fn snapshot(&self) -> Self::Snapshot;
     /// Whether a snapshot fits an FMU state in `phase` (e.g. the model must be built in every
     /// phase after initialization) and holds what `restore` can take. Called before `restore`

@@ -214,6 +214,14 @@ impl Simulation {
         self.steppers.inverse_bytes()
     }
 
+    /// Elongation of the secondary suspension at bogie k of vehicle i: zt_k - (zc + xi_k phic),
+    /// xi = +a (front) or -a (rear); zero for a vehicle that does not exist.
+    pub fn stroke(&self, i: usize, k: usize) -> f64 {
+        let (body, bogie) = (self.body(i), self.bogie(i, k));
+        let xi = if k == 0 { self.system.config.vehicle.a } else { -self.system.config.vehicle.a };
+        bogie.z - (body.z + xi * body.phi)
+    }
+
     /// Wheelsets off the rail now.
     pub fn wheels_off(&self) -> usize {
         self.state.in_contact.iter().filter(|&&c| !c).count()
