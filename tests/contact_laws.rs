@@ -2,20 +2,11 @@
 //! fast solver (iterated on the small axle system) equals the reference (iterated on the whole
 //! assembled system), lift-off and landing included, and a wheel in flight carries nothing.
 
-use traintrack::model::{Config, ContactModel, Simulation, SolverKind, SolverSettings, TrackConfig};
+mod common;
 
-fn short_track(contact: ContactModel, method: SolverKind) -> Config {
-    Config {
-        contact,
-        solver: SolverSettings { method, ..Default::default() },
-        vehicles: 2,
-        speed: 40.0,
-        x0: 20.0,
-        track: TrackConfig { length: 40.0, elements: 80, ..Default::default() },
-        probes: [10.0, 20.0, 30.0],
-        ..Default::default()
-    }
-}
+use common::sim::short_track;
+use traintrack::model::{Config, ContactModel, Simulation, SolverKind};
+
 
 fn max_rel_diff(a: &[f64], b: &[f64]) -> f64 {
     let scale = b.iter().fold(0.0_f64, |m, x| m.max(x.abs())).max(1e-300);

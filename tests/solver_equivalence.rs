@@ -2,21 +2,11 @@
 //! (paper eqs. 6-9 assembled and factored every step), for both contact models, while axles
 //! enter and leave the compliant section.
 
-use traintrack::model::{Config, ContactModel, Simulation, SolverKind, SolverSettings, TrackConfig};
+mod common;
 
-/// Two vehicles entering and leaving a short track: every axle couples with every other.
-fn short_track(contact: ContactModel, solver: SolverKind) -> Config {
-    Config {
-        contact,
-        solver: SolverSettings { method: solver, ..Default::default() },
-        vehicles: 2,
-        speed: 40.0,
-        x0: 20.0,
-        track: TrackConfig { length: 40.0, elements: 80, ..Default::default() },
-        probes: [10.0, 20.0, 30.0],
-        ..Default::default()
-    }
-}
+use common::sim::short_track;
+use traintrack::model::{Config, ContactModel, Simulation, SolverKind, SolverSettings};
+
 
 /// Four vehicles filling the paper's track: far axles are decoupled (beyond the band of A⁻¹),
 /// so the axle system is solved as a banded matrix.

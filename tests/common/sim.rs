@@ -1,6 +1,6 @@
 //! Small helpers to set up and drive `traintrack::model::Simulation` for the oracle tests.
 
-use traintrack::model::{Config, Simulation};
+use traintrack::model::{Config, ContactModel, Simulation, SolverKind, SolverSettings, TrackConfig};
 
 /// Bare track (no vehicles), the given mesh, paper track data, default everything else.
 pub fn bare_track(length: f64, elements: usize) -> Config {
@@ -34,4 +34,18 @@ pub fn run(sim: &mut Simulation, t_end: f64) {
 /// Relative difference |a - b| / |scale| in percent.
 pub fn pct(a: f64, b: f64, scale: f64) -> f64 {
     100.0 * (a - b).abs() / scale.abs()
+}
+
+/// Two vehicles entering and leaving a 40 m track: every axle couples with every other.
+pub fn short_track(contact: ContactModel, method: SolverKind) -> Config {
+    Config {
+        contact,
+        solver: SolverSettings { method, ..Default::default() },
+        vehicles: 2,
+        speed: 40.0,
+        x0: 20.0,
+        track: TrackConfig { length: 40.0, elements: 80, ..Default::default() },
+        probes: [10.0, 20.0, 30.0],
+        ..Default::default()
+    }
 }
