@@ -68,3 +68,26 @@ fn fmpy_style_communication_steps_reuse_one_stepper() {
         assert_eq!(n, 0, "H = {big_h}: {n} heap allocations in 5000 communication steps");
     }
 }
+
+/// The one-way and nonlinear laws iterate inside the step (relinking vehicles, refactoring the axle
+/// system) over a dip that lifts a wheel off: still no heap.
+#[test]
+fn one_way_and_nonlinear_steps_over_a_dip_do_not_allocate() {
+    for contact in [ContactModel::OneWayHertz, ContactModel::NonlinearHertz] {
+        let mut c = Config { contact, speed: 90.0, vehicles: 2, ..Config::default() };
+        c.rail.dip_depth = 2e-3;
+        c.rail.dip_length = 0.5;
+        c.rail.dip_x = 40.0;
+        let mut sim = Simulation::new(&c).unwrap();
+        sim.step(1e-4).unwrap();
+        let mut lifted = 0;
+        let n = allocations_during(|| {
+            for _ in 0..8_000 {
+                sim.step(1e-4).unwrap();
+                lifted += sim.wheels_off();
+            }
+        });
+        assert!(lifted > 0, "{contact:?}: a wheel must lift off the dip");
+        assert_eq!(n, 0, "{contact:?}: {n} heap allocations in 8000 steps with lift-off");
+    }
+}
