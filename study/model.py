@@ -11,8 +11,9 @@ from dataclasses import dataclass
 from fmpy import read_model_description
 
 # The FMU's enumeration ContactModel, by the names it declares (checked against the XML on load).
-CONTACT = {"two_way_Hertz": 1, "rigid": 2}
+CONTACT = {"two_way_Hertz": 1, "rigid": 2, "one_way_Hertz": 3, "nonlinear_Hertz": 4}
 HERTZ, RIGID = CONTACT["two_way_Hertz"], CONTACT["rigid"]
+ONE_WAY, NONLINEAR = CONTACT["one_way_Hertz"], CONTACT["nonlinear_Hertz"]
 XML = "modelDescription.xml"
 
 
