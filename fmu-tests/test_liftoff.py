@@ -97,3 +97,124 @@ def test_stop_time_lets_the_last_axle_clear_the_dip():
     # front at 40 + 2 + 22.5 (last axle) + 5 m at 40 m/s, from x0 = 0
     assert case.stop_time == pytest.approx((40.0 + 2.0 + 22.5 + 5.0) / 40.0)
     assert case.params["contact"] == 1 and case.params["rail.dip.depth"] == 0.002
+
+
+# ---- the quick run through the FMU -------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def quick_out(tmp_path_factory):
+    assert FMU.exists(), "run `make fmu` first"
+    out = tmp_path_factory.mktemp("liftoff_quick")
+    proc = subprocess.run([sys.executable, str(SCRIPT), "--fmu", str(FMU), "--out", str(out), "--quick"],
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    return out
+
+
+def quick_grid(out):
+    return lo.with_derived_columns(pd.read_parquet(out / "liftoff" / "grid.parquet"))
+
+
+def table_rows(text):
+    return [line for line in text.splitlines() if line.startswith("|") and not line.startswith("|---")]
+
+
+@pytest.mark.parametrize("name", ["liftoff.md", "liftoff_findings.md"])
+def test_quick_tables_have_finite_numbers(quick_out, name):
+    text = (quick_out / name).read_text()
+    rows = table_rows(text)
+    # summary: header + 2 dip lengths; flat: header + 2 speeds (and in liftoff.md a table per dip length)
+    assert len(rows) >= 6
+    assert not NONFINITE.search(text)
+    numbers = [float(x) for row in rows for x in NUMBER.findall(row)]
+    assert len(numbers) > 30 and all(math.isfinite(x) for x in numbers)
+
+
+def test_quick_figures_are_pngs_with_content(quick_out):
+    for name in ("liftoff_map.png", "liftoff_contact_force.png"):
+        data = (quick_out / name).read_bytes()
+        assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20_000, name
+
+
+def test_quick_grid_has_every_case_with_finite_metrics(quick_out):
+    grid = quick_grid(quick_out)
+    cfg = lo.QUICK
+    assert len(grid) == len(lo.LAWS) * (len(cfg.dip_lengths) * len(cfg.speeds) + len(cfg.flat_speeds))
+    assert (grid["status"] == "ok").all()
+    values = grid[["min R", "max R", "time off", "peak body a"]].to_numpy()
+    assert np.isfinite(values).all()
+
+
+def test_one_way_wheel_never_pulls_and_lifts_off_somewhere(quick_out):
+    """A one-way (or nonlinear) wheel carries no tension: R >= 0 at every sample of every wheelset;
+    the quick set has lift-off, so the check is not vacuous."""
+    grid = quick_grid(quick_out)
+    unilateral = grid[grid["law"] != lo.TENSION_LAW]
+    assert (unilateral["min R"] >= 0).all()
+    assert unilateral["off"].sum() >= 3
+    series = pd.read_csv(quick_out / "liftoff" / "csv" / f"{lo.dip_name('one-way', *lo.QUICK.figure_run)}.csv")
+    R, contact = series.iloc[:, 1], series.iloc[:, 2]        # header: time, then FIGURE_OUTPUTS
+    assert series.columns[1].startswith("vehicle[1].wheelset[1].R") and series.columns[2].startswith(
+        "vehicle[1].wheelset[1].contact")
+    assert (contact == 0).sum() > 10 and (R[contact == 0] == 0).all() and (R >= 0).all()
+
+
+def test_one_way_equals_two_way_wherever_the_spring_stays_compressed(quick_out):
+    """Oracle: the one-way law is the two-way law while R >= 0, so on every grid point it lifts off
+    exactly where the two-way law goes into tension, and elsewhere its peak load is the same."""
+    grid = quick_grid(quick_out).dropna(subset=["rail.dip.length"])
+    two = grid[grid["law"] == "two-way"].set_index(["rail.dip.length", "speed"])
+    one = grid[grid["law"] == "one-way"].set_index(["rail.dip.length", "speed"])
+    assert ((two["min R"] < 0) == one["off"]).all()
+    compressed = ~one["off"]
+    assert compressed.any() and (~compressed).any()
+    assert np.allclose(one.loc[compressed, "max R"], two.loc[compressed, "max R"], rtol=1e-9)
+
+
+# ---- physics on real runs ------------------------------------------------------------------------
+
+def min_R_over_dip(case):
+    """min R of the four wheelsets from the moment the front reaches the dip, as the study measures it."""
+    names = [f"vehicle[1].wheelset[{j}].R" for j in lo.WHEELSETS]
+    r = simulate_fmu(str(FMU), stop_time=case.stop_time, output_interval=lo.FULL.output_interval,
+                     start_values=case.params, output=names + ["train.x_front"])
+    window = r["train.x_front"] >= lo.FULL.dip_x
+    return min(r[n][window].min() for n in names)
+
+
+def test_two_way_tension_grows_with_speed_over_a_short_dip():
+    """Over a 0.5 m dip at 60, 90, 120 m/s (v/l = 120-240 Hz, far above the wheel's resonance near
+    30 Hz) the wheel cannot follow the dip: the spring stretches more the faster the dip passes,
+    so min R falls with speed and is negative; it stays above Q - kH D (the spring stretched by the
+    whole depth with the wheel held still), which it approaches only as v grows without bound."""
+    model = Model.load(str(FMU), None)
+    cases = [lo.dip_case(lo.FULL, model, "two-way", 0.5, v) for v in (60.0, 90.0, 120.0)]
+    min_R = [min_R_over_dip(c) for c in cases]
+    floor = model.axle_load - model["kH"] * lo.FULL.dip_depth
+    assert min_R[0] > min_R[1] > min_R[2]
+    assert floor < min_R[2] < 0 and min_R[0] < 0
+
+
+# ---- publishing --------------------------------------------------------------------------------
+
+def test_publish_puts_the_quick_findings_into_a_readme_block(quick_out, tmp_path):
+    (tmp_path / "README.md").write_text("before\n<!-- liftoff:begin -->\nold\n<!-- liftoff:end -->\nafter\n")
+    subprocess.run([sys.executable, str(ROOT / "tools" / "publish_readme.py"), "liftoff", "--out", str(quick_out)],
+                   cwd=tmp_path, check=True, capture_output=True)
+    readme = (tmp_path / "README.md").read_text()
+    block = readme.split("<!-- liftoff:begin -->")[1].split("<!-- liftoff:end -->")[0]
+    assert readme.startswith("before\n") and readme.endswith("after\n") and "old" not in block
+    assert block.strip() == (quick_out / "liftoff_findings.md").read_text().strip()
+    for name in ("liftoff_map.png", "liftoff_contact_force.png"):
+        assert (tmp_path / "docs" / "figures" / name).read_bytes() == (quick_out / name).read_bytes()
+    assert "](figures/liftoff_map.png)" in (tmp_path / "docs" / "liftoff-report.md").read_text()
+
+
+def test_readme_block_has_a_row_per_dip_length_and_its_figures():
+    readme = (ROOT / "README.md").read_text()
+    block = readme.split("<!-- liftoff:begin -->")[1].split("<!-- liftoff:end -->")[0]
+    rows = [r for r in table_rows(block) if re.match(r"\| [\d.]+ m \|", r)]
+    assert [float(r.split()[1]) for r in rows] == list(lo.FULL.dip_lengths)
+    for name in re.findall(r"\(docs/figures/(liftoff_[^)]+\.png)\)", block):
+        assert (ROOT / "docs" / "figures" / name).exists()
+    assert len(re.findall(r"docs/figures/liftoff_", block)) == 2

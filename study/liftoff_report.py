@@ -154,8 +154,14 @@ def flat_text(res):
     lift = "; ".join(f"{law}: from {v.min():g} m/s of those run" if len(v) else f"{law}: never"
                      for law, v in lifting.items())
     return (f"Peak wheel load over the flat: {' / '.join(f'{peaks[law] / q:.2f}' for law in LAWS)} Q "
-            f"(two-way / one-way / nonlinear). The linear laws with the paper's kH = {res.model['kH']:.2g} N/m "
-            f"are too soft to see the flat's impact that the nonlinear Hertz contact gives. Lift-off: {lift}.")
+            f"(two-way / one-way / nonlinear): the paper's kH = {res.model['kH']:.2g} N/m is "
+            f"{hertz_tangent_stiffness(res.model) / res.model['kH']:.0f}x softer than the nonlinear law's "
+            f"tangent at Q ({hertz_tangent_stiffness(res.model):.2g} N/m). Lift-off: {lift}.")
+
+
+def hertz_tangent_stiffness(model):
+    """dR/d(delta) of R = CH delta^1.5 at the static load Q: 1.5 CH^(2/3) Q^(1/3)."""
+    return 1.5 * model["CH"] ** (2 / 3) * model.axle_load ** (1 / 3)
 
 
 def flat_setup_text(res):

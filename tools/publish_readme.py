@@ -3,6 +3,9 @@
   publish_readme.py findings --out DIR   figures of a `make run` to docs/figures/, DIR/report.md to
                                          docs/study-report.md, and DIR/findings.md into the block
                                          <!-- findings:begin --> ... <!-- findings:end -->
+  publish_readme.py liftoff --out DIR    the lift-off study's figures (DIR/liftoff_*.png) to docs/figures/,
+                                         DIR/liftoff.md to docs/liftoff-report.md, and DIR/liftoff_findings.md
+                                         into <!-- liftoff:begin --> ... <!-- liftoff:end -->
   publish_readme.py bench --table FILE   the table printed by `make bench` into <!-- bench:begin --> ...
 """
 import argparse
@@ -16,6 +19,7 @@ import time
 README = "README.md"
 FIGURES = "docs/figures"
 REPORT = "docs/study-report.md"
+LIFTOFF_REPORT = "docs/liftoff-report.md"
 
 
 def replace_block(name, content, readme=README):
@@ -47,6 +51,20 @@ def findings(out):
     print(f"[publish] {len(names)} figures to {FIGURES}, the report to {REPORT}, findings into {README}")
 
 
+def liftoff(out):
+    os.makedirs(FIGURES, exist_ok=True)
+    names = sorted(os.path.basename(p) for p in glob.glob(os.path.join(out, "liftoff_*.png")))
+    for name in names:
+        shutil.copyfile(os.path.join(out, name), os.path.join(FIGURES, name))
+    with open(os.path.join(out, "liftoff.md")) as f:
+        report = f.read()
+    with open(LIFTOFF_REPORT, "w") as f:              # beside docs/figures/, like the study's report
+        f.write(re.sub(r"\]\((liftoff_[^)/]+\.png)\)", r"](figures/\1)", report))
+    with open(os.path.join(out, "liftoff_findings.md")) as f:
+        replace_block("liftoff", f.read())
+    print(f"[publish] {len(names)} figures to {FIGURES}, the table to {LIFTOFF_REPORT}, lift-off findings into {README}")
+
+
 def cpu_name():
     try:
         with open("/proc/cpuinfo") as f:
@@ -68,9 +86,13 @@ def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="what", required=True)
     sub.add_parser("findings").add_argument("--out", required=True)
+    sub.add_parser("liftoff").add_argument("--out", required=True)
     sub.add_parser("bench").add_argument("--table", required=True)
     a = p.parse_args()
-    findings(a.out) if a.what == "findings" else bench(a.table)
+    if a.what == "bench":
+        bench(a.table)
+    else:
+        {"findings": findings, "liftoff": liftoff}[a.what](a.out)
 
 
 if __name__ == "__main__":
