@@ -229,6 +229,11 @@ class Results:
     def dips(self, law, length):
         return dip_rows(self.grid, law, length)
 
+    def dips_with_refinement(self, law, length):
+        """The grid runs and the bisection runs of one law and dip length, by speed."""
+        rows = self.grid if self.refined is None else pd.concat([self.grid, self.refined], ignore_index=True)
+        return dip_rows(rows, law, length)
+
     def flats(self, law):
         sub = self.grid[(self.grid["law"] == law) & self.grid["wheel.flat.length"].notna()]
         return sub.sort_values("speed")

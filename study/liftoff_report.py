@@ -245,7 +245,8 @@ def refine_table(res):
 
 def map_figure(res, path):
     """Left: the two-way law's min R / Q over dip length and speed (tension < 0), with every law's
-    onset. Right: the same min R against the dip's passing frequency v / l, every dip length."""
+    onset. Right: the same min R (grid and bisection runs) against the dip's passing frequency
+    v / l, every dip length."""
     cfg = res.cfg
     speeds, lengths = np.array(cfg.speeds), list(cfg.dip_lengths)
     q = res.model.axle_load
@@ -262,7 +263,7 @@ def map_figure(res, path):
     left.set_title("onsets: two-way tension, one-way and nonlinear lift-off")
     left.legend(loc="lower right", fontsize=8)
     for length in lengths:
-        sub = res.dips(TENSION_LAW, length)
+        sub = res.dips_with_refinement(TENSION_LAW, length)
         right.plot(sub["speed"] / length, sub["min R"] / q, marker=".", label=f"{length:g} m")
     for law, style in (("two-way", "-"), ("nonlinear", "--")):
         for f in onset_frequencies(res, law):
