@@ -15,6 +15,7 @@ from fmpy import read_model_description
 # its description lists "1 two-way Hertz ..., 2 rigid, ...").
 CONTACT = {"two-way Hertz": 1, "rigid": 2, "one-way Hertz": 3, "nonlinear Hertz": 4}
 HERTZ, RIGID = CONTACT["two-way Hertz"], CONTACT["rigid"]
+ONE_WAY, NONLINEAR = CONTACT["one-way Hertz"], CONTACT["nonlinear Hertz"]
 XML = "modelDescription.xml"
 
 
