@@ -9,7 +9,9 @@ use super::settings::SolverSettings;
 use super::validation::{finite, non_negative, number, positive, reject, ConfigError};
 use serde::{Deserialize, Serialize};
 
-include!(concat!(env!("OUT_DIR"), "/limits.rs"));
+pub use super::limits::{MAX_ELEMENTS, MAX_VEHICLES};
+pub use super::track::{TrackConfig, TrackEnds};
+pub use super::vehicle::VehicleConfig;
 
 /// C_H = 2 / G^(3/2) with G = 4.57 R^-0.149 1e-8 m/N^(2/3) for a conical tread (model.md 4),
 /// wheel radius R = 0.43 m: G = 5.16e-8, C_H = 1.695e11 N/m^1.5 per wheelset.
@@ -18,106 +20,6 @@ pub const DEFAULT_CH: f64 = 1.695e11;
 /// Longest compliant section, m: with at most MAX_ELEMENTS elements, longer ones would give
 /// elements of over 10 m, far too coarse for a beam whose deflection decays within a few metres.
 pub const MAX_TRACK_LENGTH: f64 = 1e5;
-
-/// Boundary conditions at x = 0 and x = L.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub enum TrackEnds {
-    SimplySupported = 1,
-    Clamped = 2,
-}
-
-impl TrackEnds {
-    pub fn from_index(i: i64) -> Option<Self> {
-        match i {
-            1 => Some(Self::SimplySupported),
-            2 => Some(Self::Clamped),
-            _ => None,
-        }
-    }
-}
-
-/// Euler-Bernoulli beam on a viscoelastic Winkler foundation (both rails together).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct TrackConfig {
-    /// Length L of the compliant section, m.
-    pub length: f64,
-    /// Number of equal Hermite elements.
-    pub elements: usize,
-    /// Bending stiffness EI, N m^2.
-    pub ei: f64,
-    /// Mass per length m, kg/m.
-    pub mass: f64,
-    /// Foundation stiffness k, N/m^2.
-    pub k: f64,
-    /// Foundation damping c, N s/m^2.
-    pub c: f64,
-    /// Rail retardation time mu, s (damping mu EI w'''').
-    pub mu: f64,
-    pub ends: TrackEnds,
-}
-
-impl Default for TrackConfig {
-    fn default() -> Self {
-        Self {
-            length: 100.0,
-            elements: 200,
-            ei: 1.2831e7,
-            mass: 121.0,
-            k: 1.1e8,
-            c: 2.8667e5,
-            mu: 2.1e-5,
-            ends: TrackEnds::SimplySupported,
-        }
-    }
-}
-
-/// One 10-DOF vehicle (Shinkansen data, model.md section 3).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct VehicleConfig {
-    /// Body mass Mc, kg.
-    pub mc: f64,
-    /// Body pitch inertia Jc, kg m^2.
-    pub jc: f64,
-    /// Bogie mass Mt, kg.
-    pub mt: f64,
-    /// Bogie pitch inertia Jt, kg m^2.
-    pub jt: f64,
-    /// Wheelset mass Mw, kg.
-    pub mw: f64,
-    /// Primary stiffness per axle k1, N/m.
-    pub k1: f64,
-    /// Primary damping per axle c1, N s/m.
-    pub c1: f64,
-    /// Secondary stiffness per bogie k2, N/m.
-    pub k2: f64,
-    /// Secondary damping per bogie c2, N s/m.
-    pub c2: f64,
-    /// Half distance between bogie centres a, m.
-    pub a: f64,
-    /// Half wheelbase of a bogie b, m.
-    pub b: f64,
-    /// Vehicle length (coupling pitch), m.
-    pub length: f64,
-}
-
-impl Default for VehicleConfig {
-    fn default() -> Self {
-        Self {
-            mc: 41_750.0,
-            jc: 2.08e6,
-            mt: 3_040.0,
-            jt: 3_930.0,
-            mw: 1_780.0,
-            k1: 1.18e6,
-            c1: 3.92e4,
-            k2: 5.30e5,
-            c2: 9.02e4,
-            a: 8.75,
-            b: 1.25,
-            length: 25.0,
-        }
-    }
-}
 
 /// The whole model input.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -10,6 +10,7 @@ pub mod config;
 pub mod inputs;
 pub mod contact;
 pub mod irregularity;
+pub mod limits;
 pub mod newmark;
 pub mod rail;
 pub mod response;

@@ -54,7 +54,7 @@ impl System {
     pub fn new(config: &Config) -> Result<Self, ConfigError> {
         config.validate()?;
         let track = Track::new(&config.track);
-        let train = Train::new(config);
+        let train = Train::new(config.vehicles, &config.vehicle, config.axle_load());
         Ok(Self {
             bounds: PhysicalBounds::new(config, train.axle_load),
             config: config.clone(),

@@ -5,8 +5,60 @@
 //! B_tt = m M, C_tt = c M + mu EI Kb, K_tt = EI Kb + k M (model.md section 2).
 
 use super::banded::SymBand;
-use super::config::{TrackConfig, TrackEnds};
 use super::newmark::Newmark;
+use serde::{Deserialize, Serialize};
+
+/// Boundary conditions at x = 0 and x = L.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum TrackEnds {
+    SimplySupported = 1,
+    Clamped = 2,
+}
+
+impl TrackEnds {
+    pub fn from_index(i: i64) -> Option<Self> {
+        match i {
+            1 => Some(Self::SimplySupported),
+            2 => Some(Self::Clamped),
+            _ => None,
+        }
+    }
+}
+
+/// Euler-Bernoulli beam on a viscoelastic Winkler foundation (both rails together).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrackConfig {
+    /// Length L of the compliant section, m.
+    pub length: f64,
+    /// Number of equal Hermite elements.
+    pub elements: usize,
+    /// Bending stiffness EI, N m^2.
+    pub ei: f64,
+    /// Mass per length m, kg/m.
+    pub mass: f64,
+    /// Foundation stiffness k, N/m^2.
+    pub k: f64,
+    /// Foundation damping c, N s/m^2.
+    pub c: f64,
+    /// Rail retardation time mu, s (damping mu EI w'''').
+    pub mu: f64,
+    pub ends: TrackEnds,
+}
+
+impl Default for TrackConfig {
+    fn default() -> Self {
+        Self {
+            length: 100.0,
+            elements: 200,
+            ei: 1.2831e7,
+            mass: 121.0,
+            k: 1.1e8,
+            c: 2.8667e5,
+            mu: 2.1e-5,
+            ends: TrackEnds::SimplySupported,
+        }
+    }
+}
 
 /// Hermite shape functions of one element evaluated at a point, with the end conditions
 /// applied (entries of eliminated DOFs are zero).

@@ -1,8 +1,7 @@
 //! The train: N_v identical vehicles in a row, their axle layout and static loads, and the
 //! train's longitudinal motion (front position, speed, acceleration), which is state.
 
-use super::vehicle::{axle_offsets, wheelset_dof, DOFS, WHEELSETS};
-use super::config::Config;
+use super::vehicle::{axle_offsets, wheelset_dof, VehicleConfig, DOFS, WHEELSETS};
 use serde::{Deserialize, Serialize};
 
 /// Axle j of the train (vehicle-major, front to rear) and where it sits in the vehicles' state.
@@ -54,12 +53,11 @@ pub struct Train {
 }
 
 impl Train {
-    pub fn new(cfg: &Config) -> Self {
-        let offsets = axle_offsets(&cfg.vehicle);
-        let axle_distances = (0..cfg.vehicles)
-            .flat_map(|i| offsets.map(|d| i as f64 * cfg.vehicle.length + d))
-            .collect();
-        Self { vehicles: cfg.vehicles, axle_distances, axle_load: cfg.axle_load() }
+    /// `vehicles` vehicles of data `vehicle`, each axle carrying `axle_load`.
+    pub fn new(vehicles: usize, vehicle: &VehicleConfig, axle_load: f64) -> Self {
+        let offsets = axle_offsets(vehicle);
+        let axle_distances = (0..vehicles).flat_map(|i| offsets.map(|d| i as f64 * vehicle.length + d)).collect();
+        Self { vehicles, axle_distances, axle_load }
     }
 
     pub fn axles(&self) -> usize {

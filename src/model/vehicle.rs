@@ -3,8 +3,56 @@
 //! DOF order: [zc, phic, zt1, phit1, zt2, phit2, V1, V2, V3, V4]. Displacements are positive
 //! down, pitch positive nose down; a point at forward offset xi moves down by z + xi phi.
 
-use super::config::VehicleConfig;
 use nalgebra::{SMatrix, SVector};
+use serde::{Deserialize, Serialize};
+
+/// One 10-DOF vehicle (Shinkansen data, model.md section 3).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct VehicleConfig {
+    /// Body mass Mc, kg.
+    pub mc: f64,
+    /// Body pitch inertia Jc, kg m^2.
+    pub jc: f64,
+    /// Bogie mass Mt, kg.
+    pub mt: f64,
+    /// Bogie pitch inertia Jt, kg m^2.
+    pub jt: f64,
+    /// Wheelset mass Mw, kg.
+    pub mw: f64,
+    /// Primary stiffness per axle k1, N/m.
+    pub k1: f64,
+    /// Primary damping per axle c1, N s/m.
+    pub c1: f64,
+    /// Secondary stiffness per bogie k2, N/m.
+    pub k2: f64,
+    /// Secondary damping per bogie c2, N s/m.
+    pub c2: f64,
+    /// Half distance between bogie centres a, m.
+    pub a: f64,
+    /// Half wheelbase of a bogie b, m.
+    pub b: f64,
+    /// Vehicle length (coupling pitch), m.
+    pub length: f64,
+}
+
+impl Default for VehicleConfig {
+    fn default() -> Self {
+        Self {
+            mc: 41_750.0,
+            jc: 2.08e6,
+            mt: 3_040.0,
+            jt: 3_930.0,
+            mw: 1_780.0,
+            k1: 1.18e6,
+            c1: 3.92e4,
+            k2: 5.30e5,
+            c2: 9.02e4,
+            a: 8.75,
+            b: 1.25,
+            length: 25.0,
+        }
+    }
+}
 
 pub const DOFS: usize = 10;
 /// DOFs of the suspended parts (body and bogies), the first six.

@@ -21,7 +21,7 @@ mod psd;
 pub use measured::{BLEND_LENGTH, MAX_ABS_R};
 pub use psd::{period as random_profile_period, Spectrum, MIN_PERIOD};
 
-use super::config::MAX_VEHICLES;
+use super::limits::MAX_VEHICLES;
 use super::validation::{finite, non_negative, number, positive, reject, ConfigError};
 use super::vehicle::WHEELSETS;
 use dip::CosineDip;
