@@ -2,17 +2,26 @@
 VENV := .venv
 PYTHON := $(VENV)/bin/python
 FMU := target/fmu/TrainTrack.fmu
+SKYHOOK_FMU := target/fmu/Skyhook.fmu
+# Skyhook links the traintrack crate without its fmi2 exports; in target/ that build of the crate
+# would overwrite target/release/deps/libtraintrack.so and force a full rebuild at every switch,
+# so Skyhook builds in a target directory of its own.
+SKYHOOK_TARGET := target/skyhook
 
 .PHONY: fmu test rust-test fmu-test run sweep bench readme clean-venv
 
 fmu:
 	cargo build --release --lib --bins
+	cargo build --release -p skyhook --lib --target-dir $(SKYHOOK_TARGET)
 	target/release/package_fmu target/release/libtraintrack.so $(FMU)
+	target/release/package_fmu --model-description skyhook/modelDescription.xml \
+		$(SKYHOOK_TARGET)/release/libskyhook.so $(SKYHOOK_FMU)
 
 test: rust-test fmu fmu-test
 
 rust-test:
 	cargo test --release
+	cargo test --release -p skyhook --target-dir $(SKYHOOK_TARGET)
 
 # The venv is rebuilt when the pinned requirements change.
 $(VENV)/.installed: fmu-tests/requirements.txt

@@ -10,7 +10,7 @@ mod abi;
 
 use abi::*;
 use std::ptr;
-use traintrack::fmi2::exports::*;
+use traintrack::fmi2_exports::*;
 use traintrack::fmi2::ffi::*;
 
 const H: f64 = 1e-3;

@@ -9,5 +9,7 @@ pub mod fmi2;
 pub mod model;
 pub mod traintrack;
 
-/// The model the C functions in [`fmi2::exports`] serve.
-pub type ExportedModel = traintrack::TrainTrack;
+// The C API of TrainTrack.so, in `traintrack::fmi2_exports`. A crate that links this one for the
+// FMI layer only (the Skyhook controller) turns the feature off: one cdylib, one set of symbols.
+#[cfg(feature = "fmi2-exports")]
+export_fmi2!(crate::traintrack::TrainTrack);

@@ -7,8 +7,9 @@ use abi::*;
 use libc::c_char;
 use std::ffi::{CStr, CString};
 use std::ptr;
-use traintrack::fmi2::exports::*;
+use traintrack::fmi2_exports::*;
 use traintrack::fmi2::ffi::*;
+use traintrack::fmi2::exports::guarded;
 use traintrack::fmi2::instance::Instance;
 use traintrack::traintrack::{TrainTrack, GUID};
 

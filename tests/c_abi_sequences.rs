@@ -16,7 +16,7 @@ use proptest::prelude::*;
 use std::collections::BTreeMap;
 use std::ffi::CString;
 use std::ptr;
-use traintrack::fmi2::exports::*;
+use traintrack::fmi2_exports::*;
 use traintrack::fmi2::ffi::*;
 use traintrack::fmi2::Phase;
 

@@ -1,7 +1,10 @@
-//! The 34 FMI 2.0 common and Co-Simulation functions with C linkage, for the model
-//! `crate::ExportedModel`. Each one turns raw pointers into checked Rust values and runs behind
-//! `catch_unwind`: a panic is logged and answered with fmi2Fatal, never unwound into the importer.
-//! The functions this FMU does not support log why and return fmi2Error.
+//! The 34 FMI 2.0 common and Co-Simulation functions, generic over the [`Model`]: each one turns
+//! raw pointers into checked Rust values and runs behind `catch_unwind`, so a panic is logged and
+//! answered with fmi2Fatal, never unwound into the importer. The functions this FMU does not
+//! support log why and return fmi2Error.
+//!
+//! [`export_fmi2!`](crate::export_fmi2) gives them C linkage for one model type: a cdylib invokes
+//! it once (a generic function cannot be `#[no_mangle]`, and one binary holds one model).
 //!
 //! Safety, for every function: the caller keeps the contract of the FMI 2.0 standard (a component
 //! from fmi2Instantiate not yet freed, no concurrent calls on one component, arrays of the stated
@@ -20,8 +23,7 @@ use std::ffi::{CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::ptr;
 
-type M = crate::ExportedModel;
-type State = FmuState<<M as Model>::Snapshot>;
+type State<M> = FmuState<<M as Model>::Snapshot>;
 
 pub fn panic_message(payload: &(dyn Any + Send)) -> String {
     payload
@@ -70,22 +72,19 @@ unsafe fn output<'a, T>(p: *mut T, n: size_t) -> Option<&'a mut [T]> {
     }
 }
 
-fn null_argument(instance: &Instance<M>, function: &str, what: &str, n: size_t) -> Fmi2Status {
+fn null_argument<M: Model>(instance: &Instance<M>, function: &str, what: &str, n: size_t) -> Fmi2Status {
     instance.fail(function, &format!("{what} is NULL with nvr = {n}"))
 }
 
-#[no_mangle]
-pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
+pub fn fmi2GetTypesPlatform() -> *const c_char {
     c"default".as_ptr()
 }
 
-#[no_mangle]
-pub extern "C" fn fmi2GetVersion() -> *const c_char {
+pub fn fmi2GetVersion() -> *const c_char {
     c"2.0".as_ptr()
 }
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi2Instantiate(
+pub unsafe fn fmi2Instantiate<M: Model>(
     instance_name: Fmi2String,
     fmu_type: c_int,
     fmu_guid: Fmi2String,
@@ -94,7 +93,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
     _visible: Fmi2Boolean,
     logging_on: Fmi2Boolean,
 ) -> Fmi2Component {
-    let result = catch_unwind(|| instantiate(instance_name, fmu_type, fmu_guid, resource_location, functions, logging_on));
+    let result = catch_unwind(|| instantiate::<M>(instance_name, fmu_type, fmu_guid, resource_location, functions, logging_on));
     result.unwrap_or(ptr::null_mut())
 }
 
@@ -102,7 +101,7 @@ unsafe fn c_str(p: Fmi2String) -> Option<String> {
     (!p.is_null()).then(|| CStr::from_ptr(p).to_string_lossy().into_owned())
 }
 
-unsafe fn instantiate(
+unsafe fn instantiate<M: Model>(
     instance_name: Fmi2String,
     fmu_type: c_int,
     fmu_guid: Fmi2String,
@@ -150,15 +149,13 @@ fn log_resources(logger: &Logger, location: Option<String>) {
     }
 }
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
+pub unsafe fn fmi2FreeInstance<M: Model>(c: Fmi2Component) {
     if !c.is_null() {
         let _ = catch_unwind(|| drop(Box::from_raw(c as *mut Instance<M>)));
     }
 }
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetDebugLogging(
+pub unsafe fn fmi2SetDebugLogging<M: Model>(
     c: Fmi2Component,
     logging_on: Fmi2Boolean,
     n_categories: size_t,
@@ -193,8 +190,7 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     })
 }
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetupExperiment(
+pub unsafe fn fmi2SetupExperiment<M: Model>(
     c: Fmi2Component,
     _tolerance_defined: Fmi2Boolean,
     _tolerance: Fmi2Real,
@@ -206,27 +202,23 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
     guarded(c, "fmi2SetupExperiment", |inst: &mut Instance<M>| inst.setup_experiment(start_time, stop))
 }
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi2EnterInitializationMode(c: Fmi2Component) -> Fmi2Status {
+pub unsafe fn fmi2EnterInitializationMode<M: Model>(c: Fmi2Component) -> Fmi2Status {
     guarded(c, "fmi2EnterInitializationMode", |inst: &mut Instance<M>| inst.enter_initialization_mode())
 }
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi2ExitInitializationMode(c: Fmi2Component) -> Fmi2Status {
+pub unsafe fn fmi2ExitInitializationMode<M: Model>(c: Fmi2Component) -> Fmi2Status {
     guarded(c, "fmi2ExitInitializationMode", |inst: &mut Instance<M>| inst.exit_initialization_mode())
 }
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi2Terminate(c: Fmi2Component) -> Fmi2Status {
+pub unsafe fn fmi2Terminate<M: Model>(c: Fmi2Component) -> Fmi2Status {
     guarded(c, "fmi2Terminate", |inst: &mut Instance<M>| inst.terminate())
 }
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi2Reset(c: Fmi2Component) -> Fmi2Status {
+pub unsafe fn fmi2Reset<M: Model>(c: Fmi2Component) -> Fmi2Status {
     guarded(c, "fmi2Reset", |inst: &mut Instance<M>| inst.reset())
 }
 
-unsafe fn get<T>(
+unsafe fn get<M: Model, T>(
     c: Fmi2Component,
     function: &str,
     vr: *const Fmi2ValueReference,
@@ -241,16 +233,16 @@ unsafe fn get<T>(
 }
 
 /// The model's check and setter for one value type, as [`Instance::set_values`] takes them.
-type Check<T> = fn(&M, u32, T, Phase) -> Result<(), String>;
-type Setter<T> = fn(&mut M, u32, T, Phase) -> Result<(), String>;
+type Check<M, T> = fn(&M, u32, T, Phase) -> Result<(), String>;
+type Setter<M, T> = fn(&mut M, u32, T, Phase) -> Result<(), String>;
 
-unsafe fn set<T: Copy>(
+unsafe fn set<M: Model, T: Copy>(
     c: Fmi2Component,
     function: &str,
     vr: *const Fmi2ValueReference,
     nvr: size_t,
     value: *const T,
-    (check, setter): (Check<T>, Setter<T>),
+    (check, setter): (Check<M, T>, Setter<M, T>),
 ) -> Fmi2Status {
     guarded(c, function, |inst: &mut Instance<M>| match (input(vr, nvr), input(value, nvr)) {
         (Some(vrs), Some(values)) => inst.set_values(function, vrs, values, check, setter),
@@ -258,52 +250,43 @@ unsafe fn set<T: Copy>(
     })
 }
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetReal(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: size_t, value: *mut Fmi2Real) -> Fmi2Status {
-    get(c, "fmi2GetReal", vr, nvr, value, |m, vr| m.get_real(vr))
+pub unsafe fn fmi2GetReal<M: Model>(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: size_t, value: *mut Fmi2Real) -> Fmi2Status {
+    get::<M, _>(c, "fmi2GetReal", vr, nvr, value, |m, vr| m.get_real(vr))
 }
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetInteger(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: size_t, value: *mut Fmi2Integer) -> Fmi2Status {
-    get(c, "fmi2GetInteger", vr, nvr, value, |m, vr| m.get_integer(vr))
+pub unsafe fn fmi2GetInteger<M: Model>(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: size_t, value: *mut Fmi2Integer) -> Fmi2Status {
+    get::<M, _>(c, "fmi2GetInteger", vr, nvr, value, |m, vr| m.get_integer(vr))
 }
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetBoolean(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: size_t, value: *mut Fmi2Boolean) -> Fmi2Status {
-    get(c, "fmi2GetBoolean", vr, nvr, value, |m, vr| m.get_boolean(vr).map(Fmi2Boolean::from))
+pub unsafe fn fmi2GetBoolean<M: Model>(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: size_t, value: *mut Fmi2Boolean) -> Fmi2Status {
+    get::<M, _>(c, "fmi2GetBoolean", vr, nvr, value, |m, vr| m.get_boolean(vr).map(Fmi2Boolean::from))
 }
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetString(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: size_t, value: *mut Fmi2String) -> Fmi2Status {
-    get(c, "fmi2GetString", vr, nvr, value, |_, vr| Err(format!("vr = {vr}: the model has no String variables")))
+pub unsafe fn fmi2GetString<M: Model>(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: size_t, value: *mut Fmi2String) -> Fmi2Status {
+    get::<M, _>(c, "fmi2GetString", vr, nvr, value, |_, vr| Err(format!("vr = {vr}: the model has no String variables")))
 }
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetReal(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: size_t, value: *const Fmi2Real) -> Fmi2Status {
-    set(c, "fmi2SetReal", vr, nvr, value, (M::check_real, M::set_real))
+pub unsafe fn fmi2SetReal<M: Model>(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: size_t, value: *const Fmi2Real) -> Fmi2Status {
+    set::<M, _>(c, "fmi2SetReal", vr, nvr, value, (M::check_real, M::set_real))
 }
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetInteger(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: size_t, value: *const Fmi2Integer) -> Fmi2Status {
-    set(c, "fmi2SetInteger", vr, nvr, value, (M::check_integer, M::set_integer))
+pub unsafe fn fmi2SetInteger<M: Model>(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: size_t, value: *const Fmi2Integer) -> Fmi2Status {
+    set::<M, _>(c, "fmi2SetInteger", vr, nvr, value, (M::check_integer, M::set_integer))
 }
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetBoolean(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: size_t, value: *const Fmi2Boolean) -> Fmi2Status {
-    let check: Check<Fmi2Boolean> = |m, vr, v, phase| m.check_boolean(vr, v != FMI2_FALSE, phase);
-    let setter: Setter<Fmi2Boolean> = |m, vr, v, phase| m.set_boolean(vr, v != FMI2_FALSE, phase);
-    set(c, "fmi2SetBoolean", vr, nvr, value, (check, setter))
+pub unsafe fn fmi2SetBoolean<M: Model>(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: size_t, value: *const Fmi2Boolean) -> Fmi2Status {
+    let check: Check<M, Fmi2Boolean> = |m, vr, v, phase| m.check_boolean(vr, v != FMI2_FALSE, phase);
+    let setter: Setter<M, Fmi2Boolean> = |m, vr, v, phase| m.set_boolean(vr, v != FMI2_FALSE, phase);
+    set::<M, _>(c, "fmi2SetBoolean", vr, nvr, value, (check, setter))
 }
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetString(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: size_t, value: *const Fmi2String) -> Fmi2Status {
-    let no_strings: Check<Fmi2String> = |_, vr, _, _| Err(format!("vr = {vr}: the model has no String variables"));
-    let unreachable: Setter<Fmi2String> = |_, _, _, _| unreachable!("the check refuses every String value");
-    set(c, "fmi2SetString", vr, nvr, value, (no_strings, unreachable))
+pub unsafe fn fmi2SetString<M: Model>(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: size_t, value: *const Fmi2String) -> Fmi2Status {
+    let no_strings: Check<M, Fmi2String> = |_, vr, _, _| Err(format!("vr = {vr}: the model has no String variables"));
+    let unreachable: Setter<M, Fmi2String> = |_, _, _, _| unreachable!("the check refuses every String value");
+    set::<M, _>(c, "fmi2SetString", vr, nvr, value, (no_strings, unreachable))
 }
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetFMUstate(c: Fmi2Component, fmu_state: *mut Fmi2FmuState) -> Fmi2Status {
+pub unsafe fn fmi2GetFMUstate<M: Model>(c: Fmi2Component, fmu_state: *mut Fmi2FmuState) -> Fmi2Status {
     const F: &str = "fmi2GetFMUstate";
     guarded(c, F, |inst: &mut Instance<M>| {
         let Some(slot) = fmu_state.as_mut() else { return inst.fail(F, "FMUstate is NULL") };
@@ -311,53 +294,50 @@ pub unsafe extern "C" fn fmi2GetFMUstate(c: Fmi2Component, fmu_state: *mut Fmi2F
             Ok(s) => s,
             Err(status) => return status,
         };
-        store_state(slot, snapshot);
+        store_state::<M>(slot, snapshot);
         Fmi2Status::Ok
     })
 }
 
 /// Reuses a state the importer passes back (the FMI way to overwrite one), else allocates.
-unsafe fn store_state(slot: &mut Fmi2FmuState, snapshot: State) {
-    match (*slot as *mut State).as_mut() {
+unsafe fn store_state<M: Model>(slot: &mut Fmi2FmuState, snapshot: State<M>) {
+    match (*slot as *mut State<M>).as_mut() {
         Some(existing) => *existing = snapshot,
         None => *slot = Box::into_raw(Box::new(snapshot)) as Fmi2FmuState,
     }
 }
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetFMUstate(c: Fmi2Component, fmu_state: Fmi2FmuState) -> Fmi2Status {
+pub unsafe fn fmi2SetFMUstate<M: Model>(c: Fmi2Component, fmu_state: Fmi2FmuState) -> Fmi2Status {
     const F: &str = "fmi2SetFMUstate";
-    guarded(c, F, |inst: &mut Instance<M>| match (fmu_state as *const State).as_ref() {
+    guarded(c, F, |inst: &mut Instance<M>| match (fmu_state as *const State<M>).as_ref() {
         Some(snapshot) => inst.set_fmu_state(F, snapshot),
         None => inst.fail(F, "FMUstate is NULL"),
     })
 }
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi2FreeFMUstate(c: Fmi2Component, fmu_state: *mut Fmi2FmuState) -> Fmi2Status {
+pub unsafe fn fmi2FreeFMUstate<M: Model>(c: Fmi2Component, fmu_state: *mut Fmi2FmuState) -> Fmi2Status {
     const F: &str = "fmi2FreeFMUstate";
     guarded(c, F, |inst: &mut Instance<M>| {
         let Some(slot) = fmu_state.as_mut() else { return inst.fail(F, "FMUstate is NULL") };
         if !slot.is_null() {
-            drop(Box::from_raw(*slot as *mut State));
+            drop(Box::from_raw(*slot as *mut State<M>));
             *slot = ptr::null_mut();
         }
         Fmi2Status::Ok
     })
 }
 
-unsafe fn serialized(inst: &Instance<M>, function: &str, fmu_state: Fmi2FmuState) -> Result<Vec<u8>, Fmi2Status> {
+unsafe fn serialized<M: Model>(inst: &Instance<M>, function: &str, fmu_state: Fmi2FmuState) -> Result<Vec<u8>, Fmi2Status> {
     inst.expect(function, NOT_FATAL)?;
-    let snapshot = (fmu_state as *const State).as_ref().ok_or_else(|| inst.fail(function, "FMUstate is NULL"))?;
+    let snapshot = (fmu_state as *const State<M>).as_ref().ok_or_else(|| inst.fail(function, "FMUstate is NULL"))?;
     Ok(state::serialize(snapshot, M::GUID, M::serialize(&snapshot.model)))
 }
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: Fmi2Component, fmu_state: Fmi2FmuState, size: *mut size_t) -> Fmi2Status {
+pub unsafe fn fmi2SerializedFMUstateSize<M: Model>(c: Fmi2Component, fmu_state: Fmi2FmuState, size: *mut size_t) -> Fmi2Status {
     const F: &str = "fmi2SerializedFMUstateSize";
     guarded(c, F, |inst: &mut Instance<M>| {
         let Some(size) = size.as_mut() else { return inst.fail(F, "size is NULL") };
-        match serialized(inst, F, fmu_state) {
+        match serialized::<M>(inst, F, fmu_state) {
             Ok(bytes) => {
                 *size = bytes.len();
                 Fmi2Status::Ok
@@ -367,8 +347,7 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: Fmi2Component, fmu_state:
     })
 }
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SerializeFMUstate(
+pub unsafe fn fmi2SerializeFMUstate<M: Model>(
     c: Fmi2Component,
     fmu_state: Fmi2FmuState,
     serialized_state: *mut Fmi2Byte,
@@ -376,7 +355,7 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
 ) -> Fmi2Status {
     const F: &str = "fmi2SerializeFMUstate";
     guarded(c, F, |inst: &mut Instance<M>| {
-        let bytes = match serialized(inst, F, fmu_state) {
+        let bytes = match serialized::<M>(inst, F, fmu_state) {
             Ok(bytes) => bytes,
             Err(status) => return status,
         };
@@ -391,8 +370,7 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     })
 }
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+pub unsafe fn fmi2DeSerializeFMUstate<M: Model>(
     c: Fmi2Component,
     serialized_state: *const Fmi2Byte,
     size: size_t,
@@ -406,9 +384,9 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
         let (Some(bytes), Some(slot)) = (input(serialized_state as *const u8, size), fmu_state.as_mut()) else {
             return inst.fail(F, &format!("serializedState or FMUstate is NULL (size = {size})"));
         };
-        match decode_state(bytes) {
+        match decode_state::<M>(bytes) {
             Ok(snapshot) => {
-                store_state(slot, snapshot);
+                store_state::<M>(slot, snapshot);
                 Fmi2Status::Ok
             }
             Err(message) => inst.fail(F, &message),
@@ -416,7 +394,7 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     })
 }
 
-fn decode_state(bytes: &[u8]) -> Result<State, String> {
+fn decode_state<M: Model>(bytes: &[u8]) -> Result<State<M>, String> {
     let (layer, model_bytes) = state::deserialize(bytes, M::GUID)?;
     let model = M::deserialize(model_bytes)?;
     let state = FmuState { phase: layer.phase, time: layer.time, start_time: layer.start_time, stop_time: layer.stop_time, model };
@@ -424,12 +402,11 @@ fn decode_state(bytes: &[u8]) -> Result<State, String> {
     Ok(state)
 }
 
-fn unsupported(c: Fmi2Component, function: &str, why: &str) -> Fmi2Status {
+fn unsupported<M: Model>(c: Fmi2Component, function: &str, why: &str) -> Fmi2Status {
     guarded(c, function, |inst: &mut Instance<M>| inst.fail(function, why))
 }
 
-#[no_mangle]
-pub extern "C" fn fmi2GetDirectionalDerivative(
+pub fn fmi2GetDirectionalDerivative<M: Model>(
     c: Fmi2Component,
     _v_unknown_ref: *const Fmi2ValueReference,
     _n_unknown: size_t,
@@ -438,33 +415,30 @@ pub extern "C" fn fmi2GetDirectionalDerivative(
     _dv_known: *const Fmi2Real,
     _dv_unknown: *mut Fmi2Real,
 ) -> Fmi2Status {
-    unsupported(c, "fmi2GetDirectionalDerivative", "not provided (providesDirectionalDerivative=\"false\")")
+    unsupported::<M>(c, "fmi2GetDirectionalDerivative", "not provided (providesDirectionalDerivative=\"false\")")
 }
 
-#[no_mangle]
-pub extern "C" fn fmi2SetRealInputDerivatives(
+pub fn fmi2SetRealInputDerivatives<M: Model>(
     c: Fmi2Component,
     _vr: *const Fmi2ValueReference,
     _nvr: size_t,
     _order: *const Fmi2Integer,
     _value: *const Fmi2Real,
 ) -> Fmi2Status {
-    unsupported(c, "fmi2SetRealInputDerivatives", "the FMU has no Real inputs to interpolate (canInterpolateInputs=\"false\")")
+    unsupported::<M>(c, "fmi2SetRealInputDerivatives", "inputs are held constant over a step; their derivatives are not used (canInterpolateInputs=\"false\")")
 }
 
-#[no_mangle]
-pub extern "C" fn fmi2GetRealOutputDerivatives(
+pub fn fmi2GetRealOutputDerivatives<M: Model>(
     c: Fmi2Component,
     _vr: *const Fmi2ValueReference,
     _nvr: size_t,
     _order: *const Fmi2Integer,
     _value: *mut Fmi2Real,
 ) -> Fmi2Status {
-    unsupported(c, "fmi2GetRealOutputDerivatives", "output derivatives are not provided (maxOutputDerivativeOrder=\"0\")")
+    unsupported::<M>(c, "fmi2GetRealOutputDerivatives", "output derivatives are not provided (maxOutputDerivativeOrder=\"0\")")
 }
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi2DoStep(
+pub unsafe fn fmi2DoStep<M: Model>(
     c: Fmi2Component,
     current_communication_point: Fmi2Real,
     communication_step_size: Fmi2Real,
@@ -473,18 +447,15 @@ pub unsafe extern "C" fn fmi2DoStep(
     guarded(c, "fmi2DoStep", |inst: &mut Instance<M>| inst.do_step(current_communication_point, communication_step_size))
 }
 
-#[no_mangle]
-pub extern "C" fn fmi2CancelStep(c: Fmi2Component) -> Fmi2Status {
-    unsupported(c, "fmi2CancelStep", "fmi2DoStep always completes synchronously (canRunAsynchronuously=\"false\"); there is no step to cancel")
+pub fn fmi2CancelStep<M: Model>(c: Fmi2Component) -> Fmi2Status {
+    unsupported::<M>(c, "fmi2CancelStep", "fmi2DoStep always completes synchronously (canRunAsynchronuously=\"false\"); there is no step to cancel")
 }
 
-#[no_mangle]
-pub extern "C" fn fmi2GetStatus(c: Fmi2Component, kind: c_int, _value: *mut Fmi2Status) -> Fmi2Status {
-    unsupported(c, "fmi2GetStatus", &format!("status kind {kind}: fmi2DoStep never returns fmi2Pending, so no asynchronous status exists"))
+pub fn fmi2GetStatus<M: Model>(c: Fmi2Component, kind: c_int, _value: *mut Fmi2Status) -> Fmi2Status {
+    unsupported::<M>(c, "fmi2GetStatus", &format!("status kind {kind}: fmi2DoStep never returns fmi2Pending, so no asynchronous status exists"))
 }
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetRealStatus(c: Fmi2Component, kind: c_int, value: *mut Fmi2Real) -> Fmi2Status {
+pub unsafe fn fmi2GetRealStatus<M: Model>(c: Fmi2Component, kind: c_int, value: *mut Fmi2Real) -> Fmi2Status {
     const F: &str = "fmi2GetRealStatus";
     guarded(c, F, |inst: &mut Instance<M>| {
         let Some(value) = value.as_mut() else { return inst.fail(F, "value is NULL") };
@@ -496,13 +467,11 @@ pub unsafe extern "C" fn fmi2GetRealStatus(c: Fmi2Component, kind: c_int, value:
     })
 }
 
-#[no_mangle]
-pub extern "C" fn fmi2GetIntegerStatus(c: Fmi2Component, kind: c_int, _value: *mut Fmi2Integer) -> Fmi2Status {
-    unsupported(c, "fmi2GetIntegerStatus", &format!("status kind {kind}: FMI 2.0 defines no Integer status"))
+pub fn fmi2GetIntegerStatus<M: Model>(c: Fmi2Component, kind: c_int, _value: *mut Fmi2Integer) -> Fmi2Status {
+    unsupported::<M>(c, "fmi2GetIntegerStatus", &format!("status kind {kind}: FMI 2.0 defines no Integer status"))
 }
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetBooleanStatus(c: Fmi2Component, kind: c_int, value: *mut Fmi2Boolean) -> Fmi2Status {
+pub unsafe fn fmi2GetBooleanStatus<M: Model>(c: Fmi2Component, kind: c_int, value: *mut Fmi2Boolean) -> Fmi2Status {
     const F: &str = "fmi2GetBooleanStatus";
     guarded(c, F, |inst: &mut Instance<M>| {
         let Some(value) = value.as_mut() else { return inst.fail(F, "value is NULL") };
@@ -515,7 +484,100 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(c: Fmi2Component, kind: c_int, val
     })
 }
 
-#[no_mangle]
-pub extern "C" fn fmi2GetStringStatus(c: Fmi2Component, kind: c_int, _value: *mut Fmi2String) -> Fmi2Status {
-    unsupported(c, "fmi2GetStringStatus", &format!("status kind {kind}: fmi2DoStep never returns fmi2Pending, so there is no pending status text"))
+pub fn fmi2GetStringStatus<M: Model>(c: Fmi2Component, kind: c_int, _value: *mut Fmi2String) -> Fmi2Status {
+    unsupported::<M>(c, "fmi2GetStringStatus", &format!("status kind {kind}: fmi2DoStep never returns fmi2Pending, so there is no pending status text"))
+}
+
+/// Exports the 34 FMI 2.0 functions with C linkage for one [`Model`] type, in a module
+/// `fmi2_exports` of the invoking crate: `traintrack::export_fmi2!(my_crate::MyModel);`.
+/// Invoke it once per cdylib: two invocations linked together would define every symbol twice.
+/// Each function forwards to its generic counterpart above, which keeps the NULL checks and the
+/// `catch_unwind` guards, so no panic crosses the FFI whatever the model does.
+#[macro_export]
+macro_rules! export_fmi2 {
+    ($model:ty) => {
+        /// The FMI 2.0 C API of this binary (generated by `export_fmi2!`).
+        #[allow(non_snake_case, clippy::missing_safety_doc)]
+        pub mod fmi2_exports {
+            use $crate::fmi2::ffi::*;
+            use ::std::ffi::{c_char, c_int};
+            type M = $model;
+
+            #[no_mangle]
+            pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
+                $crate::fmi2::exports::fmi2GetTypesPlatform()
+            }
+
+            #[no_mangle]
+            pub extern "C" fn fmi2GetVersion() -> *const c_char {
+                $crate::fmi2::exports::fmi2GetVersion()
+            }
+
+            $crate::export_fmi2!(@unsafe M;
+                fmi2Instantiate(instance_name: Fmi2String, fmu_type: c_int, fmu_guid: Fmi2String,
+                    resource_location: Fmi2String, functions: *const Fmi2CallbackFunctions,
+                    visible: Fmi2Boolean, logging_on: Fmi2Boolean) -> Fmi2Component;
+                fmi2FreeInstance(c: Fmi2Component) -> ();
+                fmi2SetDebugLogging(c: Fmi2Component, logging_on: Fmi2Boolean, n_categories: usize,
+                    categories: *const Fmi2String) -> Fmi2Status;
+                fmi2SetupExperiment(c: Fmi2Component, tolerance_defined: Fmi2Boolean, tolerance: Fmi2Real,
+                    start_time: Fmi2Real, stop_time_defined: Fmi2Boolean, stop_time: Fmi2Real) -> Fmi2Status;
+                fmi2EnterInitializationMode(c: Fmi2Component) -> Fmi2Status;
+                fmi2ExitInitializationMode(c: Fmi2Component) -> Fmi2Status;
+                fmi2Terminate(c: Fmi2Component) -> Fmi2Status;
+                fmi2Reset(c: Fmi2Component) -> Fmi2Status;
+                fmi2GetReal(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, value: *mut Fmi2Real) -> Fmi2Status;
+                fmi2GetInteger(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, value: *mut Fmi2Integer) -> Fmi2Status;
+                fmi2GetBoolean(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, value: *mut Fmi2Boolean) -> Fmi2Status;
+                fmi2GetString(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, value: *mut Fmi2String) -> Fmi2Status;
+                fmi2SetReal(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, value: *const Fmi2Real) -> Fmi2Status;
+                fmi2SetInteger(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, value: *const Fmi2Integer) -> Fmi2Status;
+                fmi2SetBoolean(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, value: *const Fmi2Boolean) -> Fmi2Status;
+                fmi2SetString(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, value: *const Fmi2String) -> Fmi2Status;
+                fmi2GetFMUstate(c: Fmi2Component, fmu_state: *mut Fmi2FmuState) -> Fmi2Status;
+                fmi2SetFMUstate(c: Fmi2Component, fmu_state: Fmi2FmuState) -> Fmi2Status;
+                fmi2FreeFMUstate(c: Fmi2Component, fmu_state: *mut Fmi2FmuState) -> Fmi2Status;
+                fmi2SerializedFMUstateSize(c: Fmi2Component, fmu_state: Fmi2FmuState, size: *mut usize) -> Fmi2Status;
+                fmi2SerializeFMUstate(c: Fmi2Component, fmu_state: Fmi2FmuState, serialized_state: *mut Fmi2Byte,
+                    size: usize) -> Fmi2Status;
+                fmi2DeSerializeFMUstate(c: Fmi2Component, serialized_state: *const Fmi2Byte, size: usize,
+                    fmu_state: *mut Fmi2FmuState) -> Fmi2Status;
+                fmi2DoStep(c: Fmi2Component, current_communication_point: Fmi2Real, communication_step_size: Fmi2Real,
+                    no_set_fmu_state_prior_to_current_point: Fmi2Boolean) -> Fmi2Status;
+                fmi2GetRealStatus(c: Fmi2Component, kind: c_int, value: *mut Fmi2Real) -> Fmi2Status;
+                fmi2GetBooleanStatus(c: Fmi2Component, kind: c_int, value: *mut Fmi2Boolean) -> Fmi2Status;
+            );
+
+            $crate::export_fmi2!(@safe M;
+                fmi2GetDirectionalDerivative(c: Fmi2Component, v_unknown_ref: *const Fmi2ValueReference, n_unknown: usize,
+                    v_known_ref: *const Fmi2ValueReference, n_known: usize, dv_known: *const Fmi2Real,
+                    dv_unknown: *mut Fmi2Real) -> Fmi2Status;
+                fmi2SetRealInputDerivatives(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize,
+                    order: *const Fmi2Integer, value: *const Fmi2Real) -> Fmi2Status;
+                fmi2GetRealOutputDerivatives(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize,
+                    order: *const Fmi2Integer, value: *mut Fmi2Real) -> Fmi2Status;
+                fmi2CancelStep(c: Fmi2Component) -> Fmi2Status;
+                fmi2GetStatus(c: Fmi2Component, kind: c_int, value: *mut Fmi2Status) -> Fmi2Status;
+                fmi2GetIntegerStatus(c: Fmi2Component, kind: c_int, value: *mut Fmi2Integer) -> Fmi2Status;
+                fmi2GetStringStatus(c: Fmi2Component, kind: c_int, value: *mut Fmi2String) -> Fmi2Status;
+            );
+        }
+    };
+    // The functions that take pointers they dereference are unsafe, as their generic bodies are.
+    (@unsafe $model:ident; $($name:ident($($arg:ident: $ty:ty),* $(,)?) -> $ret:ty;)*) => {
+        $(
+            #[no_mangle]
+            pub unsafe extern "C" fn $name($($arg: $ty),*) -> $ret {
+                unsafe { $crate::fmi2::exports::$name::<$model>($($arg),*) }
+            }
+        )*
+    };
+    (@safe $model:ident; $($name:ident($($arg:ident: $ty:ty),* $(,)?) -> $ret:ty;)*) => {
+        $(
+            #[no_mangle]
+            pub extern "C" fn $name($($arg: $ty),*) -> $ret {
+                $crate::fmi2::exports::$name::<$model>($($arg),*)
+            }
+        )*
+    };
 }

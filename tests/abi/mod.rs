@@ -6,7 +6,7 @@ use libc::{c_char, c_void};
 use std::ffi::{CStr, CString};
 use std::ptr;
 use std::sync::Mutex;
-use traintrack::fmi2::exports::*;
+use traintrack::fmi2_exports::*;
 use traintrack::fmi2::ffi::*;
 use traintrack::fmi2::state::fnv1a_64;
 use traintrack::traintrack::{value_reference, GUID};
