@@ -8,7 +8,7 @@ SKYHOOK_FMU := target/fmu/Skyhook.fmu
 # so Skyhook builds in a target directory of its own.
 SKYHOOK_TARGET := target/skyhook
 
-.PHONY: fmu test rust-test fmu-test run sweep bench readme clean-venv
+.PHONY: fmu ssp test rust-test fmu-test run sweep bench readme clean-venv
 
 fmu:
 	cargo build --release --lib --bins
@@ -16,6 +16,10 @@ fmu:
 	target/release/package_fmu target/release/libtraintrack.so $(FMU)
 	target/release/package_fmu --model-description skyhook/modelDescription.xml \
 		$(SKYHOOK_TARGET)/release/libskyhook.so $(SKYHOOK_FMU)
+
+# TrainTrack + Skyhook in a closed loop as an SSP archive (examples/skyhook_ssp, docs/fmu.md).
+ssp: fmu
+	python3 tools/make_ssp.py target/ssp/Skyhook.ssp
 
 test: rust-test fmu fmu-test
 

@@ -222,3 +222,57 @@ def test_ecos_skyhook_loop_damps_the_body_like_libcosim(fmus, passive, active):
     assert rv < VELOCITY_RATIO and ra < ACCELERATION_RATIO
     # Both tools step the loop the same way (Jacobi, fixed step); the ratio agrees to 1 %.
     assert rv == pytest.approx(ratios(active, passive)[0], rel=0.01)
+
+
+# --------------------------------------------------------------------------------------------- SSP
+# The same system as an SSP archive: examples/skyhook_ssp (SystemStructure.ssd with the four
+# connections, one .ssv parameter set per component), packed with the built FMUs by
+# tools/make_ssp.py. Both tools must reproduce the loop built in code.
+
+sys.path.insert(0, str(ROOT / "tools"))
+from make_ssp import make_ssp  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def ssp(fmus, tmp_path_factory):
+    return str(make_ssp(tmp_path_factory.mktemp("ssp") / "Skyhook.ssp", fmus=fmus.values()))
+
+
+def test_the_ssp_binds_the_parameters_of_the_loop_built_in_code(ssp):
+    # The .ssv files and the test's CONFIG/C_SKY/F_MAX are one configuration written twice.
+    from fmpy.ssp.ssd import read_ssv
+    tt = {p.name: float(p.value) for p in read_ssv(ssp, resource="resources/tt.ssv").parameters}
+    sky = {p.name: float(p.value) for p in read_ssv(ssp, resource="resources/sky.ssv").parameters}
+    assert tt == {k: float(v) for k, v in CONFIG.items()}
+    assert sky == {"c_sky": C_SKY, "F_max": F_MAX}
+
+
+def test_libcosim_runs_the_ssp_like_the_loop_built_in_code(ssp, active):
+    CosimExecution, _, _, _ = libcosim()
+    execution = CosimExecution.from_ssp_file(ssp, step_size=int(round(STEP * NS)))
+    slaves = {k: execution.slave_index_from_instance_name(k) for k in ("tt", "sky")}
+    variables = {k: {v.name.decode(): v for v in execution.slave_variables(i)} for k, i in slaves.items()}
+    series, _ = observe(execution, slaves, variables)
+    assert execution.simulate_until(target_time=int(round(STOP * NS)))
+    run = collect(series, slaves, variables)
+    for name in ["vehicle[1].body.v", "vehicle[1].body.a", "bogie[1].F"]:
+        np.testing.assert_allclose(run[name], active[name], rtol=1e-12, atol=1e-12 * np.abs(active[name]).max())
+
+
+def test_fmpy_runs_the_ssp_like_libcosim(ssp, active):
+    # fmpy's simulate_ssp ignores the .ssd's ParameterBindings; it takes one parameter set with
+    # names prefixed by the component, so the bound .ssv files are passed that way.
+    from fmpy.ssp.simulation import simulate_ssp
+    from fmpy.ssp.ssd import ParameterSet, read_ssv
+    parameters = ParameterSet(name="bindings")
+    for component in ("tt", "sky"):
+        for p in read_ssv(ssp, resource=f"resources/{component}.ssv").parameters:
+            p.name = f"{component}.{p.name}"
+            parameters.parameters.append(p)
+    result = simulate_ssp(ssp, stop_time=STOP, step_size=STEP, parameter_set=parameters)
+    # Row k holds the connector values after step k + 1 (fmpy labels them with the step's start;
+    # its accumulated time adds one row at the end). Like libcosim it steps the components first
+    # and then passes the connections (Jacobi), so the series agree to round-off.
+    v = result["tt.vehicle[1].body.v"][:STEPS]
+    np.testing.assert_allclose(v, active["vehicle[1].body.v"], rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(result["sky.bogie[1].F"][:STEPS], active["bogie[1].F"], rtol=1e-9, atol=1e-6)
