@@ -107,6 +107,7 @@ impl Variable {
             "Real" => "VarType::Real",
             "Integer" | "Enumeration" => "VarType::Integer",
             "Boolean" => "VarType::Boolean",
+            "String" => "VarType::String",
             other => panic!("{}: unsupported type {other}", self.name),
         }
     }

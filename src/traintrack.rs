@@ -15,6 +15,7 @@ pub enum VarType {
     Real,
     Integer,
     Boolean,
+    String,
 }
 
 impl VarType {
@@ -23,6 +24,7 @@ impl VarType {
             Self::Real => "fmi2GetReal/fmi2SetReal",
             Self::Integer => "fmi2GetInteger/fmi2SetInteger",
             Self::Boolean => "fmi2GetBoolean/fmi2SetBoolean",
+            Self::String => "fmi2GetString/fmi2SetString",
         }
     }
 }
@@ -74,6 +76,7 @@ pub enum Param {
     FlatLength,
     FlatAxle,
     WheelRadius,
+    RailProfile,
 }
 
 /// An output of the simulation; indices are 0-based (vehicle, bogie or wheelset).
@@ -209,9 +212,15 @@ fn real_field(c: &mut Config, p: Param) -> Option<&mut f64> {
         Param::PsdLambdaMax => &mut c.rail.psd_lambda_max,
         Param::FlatLength => &mut c.rail.flat_length,
         Param::WheelRadius => &mut c.rail.wheel_radius,
-        Param::Contact | Param::Vehicles | Param::TrackElements | Param::TrackEnds | Param::SolverMethod | Param::RailPsd | Param::RailPsdSeed | Param::FlatAxle => {
-            return None
-        }
+        Param::Contact
+        | Param::Vehicles
+        | Param::TrackElements
+        | Param::TrackEnds
+        | Param::SolverMethod
+        | Param::RailPsd
+        | Param::RailPsdSeed
+        | Param::FlatAxle
+        | Param::RailProfile => return None,
     })
 }
 
@@ -541,6 +550,27 @@ impl Model for TrainTrack {
                 let (o, sim) = self.output(var)?;
                 Ok(output_integer(sim, o))
             }
+        }
+    }
+
+    /// The only String variable is the parameter `rail.profile` (a file path).
+    fn check_string(&self, vr: u32, _value: &str, phase: Phase) -> Result<(), String> {
+        Self::settable(vr, VarType::String, phase).map(|_| ())
+    }
+
+    fn set_string(&mut self, vr: u32, value: &str, phase: Phase) -> Result<(), String> {
+        match Self::settable(vr, VarType::String, phase)? {
+            (_, Param::RailProfile) => self.config.rail.profile = value.to_string(),
+            (var, p) => unreachable!("the generated table types {p:?} ({}) as String", var.name),
+        }
+        self.simulation = None;
+        Ok(())
+    }
+
+    fn get_string(&mut self, vr: u32) -> Result<String, String> {
+        match typed(vr, VarType::String)?.binding {
+            Binding::Param(Param::RailProfile) => Ok(self.config.rail.profile.clone()),
+            other => unreachable!("the generated table types {other:?} as String"),
         }
     }
 

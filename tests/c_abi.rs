@@ -459,3 +459,35 @@ fn a_state_the_model_refuses_while_restoring_changes_nothing() {
     assert!(serialized_state(c) == bytes, "a refused state changed the instance");
     unsafe { fmi2FreeInstance(c) };
 }
+
+/// The String parameter rail.profile: set through fmi2SetString, read back through fmi2GetString
+/// (valid until the next call), its file read at initialization; a missing file is refused there
+/// with its name.
+#[test]
+fn the_measured_profile_is_a_string_parameter() {
+    let dir = std::env::temp_dir().join(format!("traintrack-profile-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let good = dir.join("profile.csv");
+    std::fs::write(&good, "x,r\n0,0\n10,0.001\n20,0\n").unwrap();
+    let log = Log::default();
+    let c = instantiate(&log);
+    let set = |path: &str| {
+        let text = std::ffi::CString::new(path).unwrap();
+        unsafe { fmi2SetString(c, &vr("rail.profile"), 1, &text.as_ptr()) }
+    };
+    unsafe {
+        assert_eq!(set(dir.join("missing.csv").to_str().unwrap()), Fmi2Status::Ok);
+        assert_eq!(fmi2EnterInitializationMode(c), Fmi2Status::Ok);
+        assert_eq!(fmi2ExitInitializationMode(c), Fmi2Status::Error);
+        assert!(log.contains("logStatusError", &["rail.profile", "missing.csv"]), "{}", log.dump());
+        assert_eq!(set(good.to_str().unwrap()), Fmi2Status::Ok);
+        assert_eq!(fmi2ExitInitializationMode(c), Fmi2Status::Ok, "{}", log.dump());
+        let mut value: Fmi2String = ptr::null();
+        assert_eq!(fmi2GetString(c, &vr("rail.profile"), 1, &mut value), Fmi2Status::Ok);
+        assert_eq!(std::ffi::CStr::from_ptr(value).to_str().unwrap(), good.to_str().unwrap());
+        assert_eq!(set("other.csv"), Fmi2Status::Error, "a parameter after initialization");
+        assert_eq!(fmi2SetString(c, &vr("speed"), 1, &c"x".as_ptr()), Fmi2Status::Error);
+        fmi2FreeInstance(c);
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

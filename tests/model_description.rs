@@ -36,13 +36,18 @@ fn parameter_start_values_equal_the_defaults_the_binary_uses() {
     for element in scalar_variables().into_iter().filter(|e| attribute(e, "causality") == Some("parameter")) {
         let name = attribute(element, "name").unwrap();
         let vr: u32 = attribute(element, "valueReference").unwrap().parse().unwrap();
-        let start: f64 = attribute(element, "start").unwrap_or_else(|| panic!("{name} has no start")).parse().unwrap();
-        let actual = if element.contains("<Real") { model.get_real(vr).unwrap() } else { model.get_integer(vr).unwrap() as f64 };
-        assert_eq!(actual, start, "{name}: binary default {actual}, XML start {start}");
+        let start = attribute(element, "start").unwrap_or_else(|| panic!("{name} has no start"));
+        if element.contains("<String") {
+            assert_eq!(model.get_string(vr).unwrap(), start, "{name}");
+        } else {
+            let start: f64 = start.parse().unwrap();
+            let actual = if element.contains("<Real") { model.get_real(vr).unwrap() } else { model.get_integer(vr).unwrap() as f64 };
+            assert_eq!(actual, start, "{name}: binary default {actual}, XML start {start}");
+        }
         assert_eq!(value_reference(name), Some(vr), "{name}");
         checked += 1;
     }
-    assert_eq!(checked, 46, "every parameter of interface.md and model.md section 3 (rail.profile, a String, aside)");
+    assert_eq!(checked, 47, "every parameter of interface.md and model.md section 3");
 }
 
 #[test]

@@ -28,6 +28,7 @@ fn set_parameter(model: &mut TrainTrack, assignment: &str) -> Result<(), String>
         VarType::Real => model.set_real(vr, value.parse().map_err(|e| bad(&e))?, Phase::Instantiated),
         VarType::Integer => model.set_integer(vr, value.parse().map_err(|e| bad(&e))?, Phase::Instantiated),
         VarType::Boolean => model.set_boolean(vr, matches!(value, "1" | "true"), Phase::Instantiated),
+        VarType::String => model.set_string(vr, value, Phase::Instantiated),
     }
 }
 
@@ -60,6 +61,7 @@ fn row(model: &mut TrainTrack, time: f64, outputs: &[u32]) -> Result<String, Str
             VarType::Boolean => f64::from(u8::from(model.get_boolean(vr)?)),
             VarType::Integer => f64::from(model.get_integer(vr)?),
             VarType::Real => model.get_real(vr)?,
+            VarType::String => return Err(format!("{}: a String variable cannot be printed as a number", variable(vr)?.name)),
         };
         line.push_str(&format!(",{value:.17e}"));
     }

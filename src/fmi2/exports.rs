@@ -263,7 +263,22 @@ pub unsafe fn fmi2GetBoolean<M: Model>(c: Fmi2Component, vr: *const Fmi2ValueRef
 }
 
 pub unsafe fn fmi2GetString<M: Model>(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: size_t, value: *mut Fmi2String) -> Fmi2Status {
-    get::<M, _>(c, "fmi2GetString", vr, nvr, value, |_, vr| Err(format!("vr = {vr}: the model has no String variables")))
+    const F: &str = "fmi2GetString";
+    guarded(c, F, |inst: &mut Instance<M>| match (input(vr, nvr), output(value, nvr)) {
+        (Some(vrs), Some(values)) => inst.get_strings(F, vrs, values),
+        _ => null_argument(inst, F, "vr or value", nvr),
+    })
+}
+
+/// A string the importer passed, as UTF-8, or why it cannot be read.
+///
+/// # Safety
+/// `p` is NULL or points to a NUL-terminated string that outlives the call (FMI 2.0).
+unsafe fn c_string<'a>(vr: u32, p: Fmi2String) -> Result<&'a str, String> {
+    if p.is_null() {
+        return Err(format!("vr = {vr}: the string value is NULL"));
+    }
+    std::ffi::CStr::from_ptr(p).to_str().map_err(|_| format!("vr = {vr}: the string is not UTF-8"))
 }
 
 pub unsafe fn fmi2SetReal<M: Model>(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: size_t, value: *const Fmi2Real) -> Fmi2Status {
@@ -281,9 +296,10 @@ pub unsafe fn fmi2SetBoolean<M: Model>(c: Fmi2Component, vr: *const Fmi2ValueRef
 }
 
 pub unsafe fn fmi2SetString<M: Model>(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: size_t, value: *const Fmi2String) -> Fmi2Status {
-    let no_strings: Check<M, Fmi2String> = |_, vr, _, _| Err(format!("vr = {vr}: the model has no String variables"));
-    let unreachable: Setter<M, Fmi2String> = |_, _, _, _| unreachable!("the check refuses every String value");
-    set::<M, _>(c, "fmi2SetString", vr, nvr, value, (no_strings, unreachable))
+    // SAFETY (both): the importer's strings outlive the call (FMI 2.0).
+    let check: Check<M, Fmi2String> = |m, vr, p, phase| m.check_string(vr, unsafe { c_string(vr, p) }?, phase);
+    let setter: Setter<M, Fmi2String> = |m, vr, p, phase| m.set_string(vr, unsafe { c_string(vr, p) }?, phase);
+    set::<M, _>(c, "fmi2SetString", vr, nvr, value, (check, setter))
 }
 
 pub unsafe fn fmi2GetFMUstate<M: Model>(c: Fmi2Component, fmu_state: *mut Fmi2FmuState) -> Fmi2Status {

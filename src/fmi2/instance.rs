@@ -137,6 +137,8 @@ pub struct Instance<M: Model> {
     start_time: f64,
     stop_time: Option<f64>,
     model: M,
+    /// The strings the last fmi2GetString handed out: valid until the next call that gets strings.
+    strings: Vec<CString>,
 }
 
 const SETTABLE: &[Phase] = &[Phase::Instantiated, Phase::InitializationMode, Phase::StepComplete];
@@ -146,7 +148,7 @@ pub const NOT_FATAL: &[Phase] =
 
 impl<M: Model> Instance<M> {
     pub fn new(logger: Logger) -> Self {
-        Self { logger, phase: Phase::Instantiated, time: 0.0, start_time: 0.0, stop_time: None, model: M::new() }
+        Self { logger, phase: Phase::Instantiated, time: 0.0, start_time: 0.0, stop_time: None, model: M::new(), strings: Vec::new() }
     }
 
     pub fn phase(&self) -> Phase {
@@ -362,6 +364,30 @@ impl<M: Model> Instance<M> {
                 Err(message) => return self.fail(function, &message),
             }
         }
+        Fmi2Status::Ok
+    }
+
+    /// Fills `values` with pointers to the model's strings, kept in the instance until the next
+    /// call that gets strings (FMI 2.0: valid until the next call on the instance). All or nothing.
+    pub fn get_strings(&mut self, function: &str, vrs: &[u32], values: &mut [*const std::ffi::c_char]) -> Fmi2Status {
+        if let Err(status) = self.expect(function, GETTABLE) {
+            return status;
+        }
+        let mut strings = Vec::with_capacity(vrs.len());
+        for &vr in vrs {
+            let text = match self.model.get_string(vr) {
+                Ok(text) => text,
+                Err(message) => return self.fail(function, &message),
+            };
+            match CString::new(text) {
+                Ok(c) => strings.push(c),
+                Err(_) => return self.fail(function, &format!("vr = {vr}: the string holds a NUL byte")),
+            }
+        }
+        for (value, c) in values.iter_mut().zip(&strings) {
+            *value = c.as_ptr();
+        }
+        self.strings = strings;
         Fmi2Status::Ok
     }
 

@@ -59,6 +59,16 @@ pub trait Model: Sized {
     fn get_real(&mut self, vr: u32) -> Result<f64, String>;
     fn get_integer(&mut self, vr: u32) -> Result<i32, String>;
     fn get_boolean(&mut self, vr: u32) -> Result<bool, String>;
+    /// String variables: a model without any keeps these defaults, which refuse every vr.
+    fn check_string(&self, vr: u32, _value: &str, _phase: Phase) -> Result<(), String> {
+        Err(format!("vr = {vr}: the model has no String variables"))
+    }
+    fn set_string(&mut self, vr: u32, value: &str, phase: Phase) -> Result<(), String> {
+        self.check_string(vr, value, phase)
+    }
+    fn get_string(&mut self, vr: u32) -> Result<String, String> {
+        Err(format!("vr = {vr}: the model has no String variables"))
+    }
     /// Called by fmi2ExitInitializationMode: check the parameters and build the simulation.
     fn exit_initialization(&mut self) -> Result<(), String>;
     /// Whether a step of h (finite, > 0, already checked by the layer) is one the model takes,
