@@ -40,8 +40,10 @@ fmu-test: fmu $(VENV)/.installed
 run: fmu $(VENV)/.installed
 	$(PYTHON) study/paper_study.py --fmu $(FMU) --out out
 	$(PYTHON) study/liftoff.py --fmu $(FMU) --out out
+	$(PYTHON) study/active_suspension.py --fmu $(FMU) --skyhook $(SKYHOOK_FMU) --out out
 	$(PYTHON) tools/publish_readme.py findings --out out
 	$(PYTHON) tools/publish_readme.py liftoff --out out
+	$(PYTHON) tools/publish_readme.py active --out out
 
 # A parameter study on Dask (docs/sweep.md): make sweep [STUDY=studies/paper.toml] [WORKERS=2]
 STUDY := studies/sensitivity.toml

@@ -6,6 +6,8 @@
   publish_readme.py liftoff --out DIR    the lift-off study's figures (DIR/liftoff_*.png) to docs/figures/,
                                          DIR/liftoff.md to docs/liftoff-report.md, and DIR/liftoff_findings.md
                                          into <!-- liftoff:begin --> ... <!-- liftoff:end -->
+  publish_readme.py active --out DIR     the active-suspension study (DIR/active_suspension_*) into
+                                         <!-- active:begin --> ... <!-- active:end -->
   publish_readme.py bench --table FILE   the table printed by `make bench` into <!-- bench:begin --> ...
 """
 import argparse
@@ -82,17 +84,27 @@ def bench(table):
     print(f"[publish] {len(rows)} table lines into {README}")
 
 
+def active(out):
+    os.makedirs(FIGURES, exist_ok=True)
+    name = "active_suspension_body_a.png"
+    shutil.copyfile(os.path.join(out, name), os.path.join(FIGURES, name))
+    with open(os.path.join(out, "active_suspension_findings.md")) as f:
+        replace_block("active", f"{f.read().strip()}\n\n![{name[:-4]}]({FIGURES}/{name})")
+    print(f"[publish] the active-suspension table and figure into {README}")
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="what", required=True)
     sub.add_parser("findings").add_argument("--out", required=True)
     sub.add_parser("liftoff").add_argument("--out", required=True)
+    sub.add_parser("active").add_argument("--out", required=True)
     sub.add_parser("bench").add_argument("--table", required=True)
     a = p.parse_args()
     if a.what == "bench":
         bench(a.table)
     else:
-        {"findings": findings, "liftoff": liftoff}[a.what](a.out)
+        {"findings": findings, "liftoff": liftoff, "active": active}[a.what](a.out)
 
 
 if __name__ == "__main__":
