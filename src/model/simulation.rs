@@ -166,7 +166,7 @@ impl Simulation {
     fn solve_step(&mut self, h: f64) -> Result<(), StepFailure> {
         let motion = self.state.motion.advanced(h, self.state.inputs.train_acceleration);
         let (sys, state) = (&self.system, &mut self.state);
-        self.contacts.update(&sys.track, &sys.train, &sys.irregularity, &motion, &state.in_contact, &state.p);
+        self.contacts.update(&sys.track, &sys.train, &sys.irregularity, &motion, &state.in_contact);
         self.steppers.advance(sys, h, &mut self.contacts, state)?;
         state.motion = motion;
         state.flush_tiny(sys.config.solver.flush_below);

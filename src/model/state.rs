@@ -64,7 +64,7 @@ impl State {
         let nx = DOFS * sys.train.vehicles;
         let motion = TrainMotion::start(sys.config.x0, sys.config.speed);
         let axles = sys.train.axles();
-        contacts.update(&sys.track, &sys.train, &sys.irregularity, &motion, &vec![true; axles], &vec![0.0; axles]);
+        contacts.update(&sys.track, &sys.train, &sys.irregularity, &motion, &vec![true; axles]);
         let mut state = State {
             clock: Clock::default(),
             motion,

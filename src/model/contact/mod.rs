@@ -108,7 +108,11 @@ impl ContactLaw {
         match self {
             Self::TwoWayHertz { kh } => kh * delta,
             Self::OneWayHertz { kh } => (q + kh * delta).max(0.0) - q,
-            Self::NonlinearHertz { ch } => ch * (static_compression(ch, q) + delta).max(0.0).powf(1.5) - q,
+            Self::NonlinearHertz { ch } => {
+                // x^(3/2) as x sqrt(x): this runs for every wheel in every iteration.
+                let squeeze = (static_compression(ch, q) + delta).max(0.0);
+                ch * squeeze * squeeze.sqrt() - q
+            }
             Self::Rigid => 0.0,
         }
     }
@@ -136,19 +140,6 @@ impl ContactLaw {
             }
             Self::OneWayHertz { .. } | Self::NonlinearHertz { .. } => free,
             Self::Rigid => Spring::default(),
-        }
-    }
-
-    /// The compression a wheel had at the end of the previous step, from its contact force P
-    /// (exact where the law is invertible; a wheel in flight is taken just off the rail).
-    pub fn compression_of(self, p: f64, in_contact: bool, q: f64) -> f64 {
-        match self {
-            Self::TwoWayHertz { kh } | Self::OneWayHertz { kh } => if in_contact { p / kh } else { -q / kh },
-            Self::NonlinearHertz { ch } => {
-                let d0 = static_compression(ch, q);
-                if in_contact { ((p + q).max(0.0) / ch).powf(2.0 / 3.0) - d0 } else { -d0 }
-            }
-            Self::Rigid => 0.0,
         }
     }
 
@@ -207,7 +198,8 @@ impl ContactLaw {
 
 /// δ0 = (Q / C_H)^(2/3): the static compression of a Hertz contact under the axle load.
 pub fn static_compression(ch: f64, q: f64) -> f64 {
-    (q / ch).powf(2.0 / 3.0)
+    let r = q / ch;
+    (r * r).cbrt()
 }
 
 /// One axle during one step.
@@ -243,19 +235,18 @@ impl ContactSet {
         Self { law, axle_load, motion: TrainMotion::default(), axles: vec![AxleContact::default(); axles], on_track: Vec::with_capacity(axles) }
     }
 
-    /// The set for a train whose motion at the end of the step is `motion`, each wheel linearised
-    /// where the previous step left it (its contact flag and force P).
-    pub fn update(&mut self, track: &Track, train: &Train, rail: &Irregularity, motion: &TrainMotion, in_contact: &[bool], p: &[f64]) {
+    /// The set for a train whose motion at the end of the step is `motion`; each wheel keeps the
+    /// contact flag the previous step left it (the solvers then linearise the law at the predicted
+    /// compression).
+    pub fn update(&mut self, track: &Track, train: &Train, rail: &Irregularity, motion: &TrainMotion, in_contact: &[bool]) {
         self.motion = *motion;
         self.on_track.clear();
-        let (law, q) = (self.law, self.axle_load);
         for (j, contact) in self.axles.iter_mut().enumerate() {
             let position = train.axle_position(j, motion.x_front);
             let shape = track.shape_at(position);
             let axle = Axle::new(j);
-            let delta = law.compression_of(p[j], in_contact[j], q);
             let irregularity = RailMotion::of_irregularity(rail.under_axle(j, position), motion);
-            *contact = AxleContact { axle, position, shape, in_contact: law.touches(delta, q), spring: law.spring(delta, q), irregularity };
+            *contact = AxleContact { axle, position, shape, in_contact: in_contact[j], spring: contact.spring, irregularity };
             if let Some(s) = shape {
                 self.on_track.push((axle, s));
             }
@@ -292,14 +283,14 @@ impl ContactSet {
         let (law, q) = (self.law, self.axle_load);
         let contact = &mut self.axles[j];
         let linearised = contact.spring.offset + contact.spring.stiffness * delta;
-        let touches = law.touches(delta, q);
+        let (touches, exact) = (law.touches(delta, q), law.force(delta, q));
         let consistent_state = touches == contact.in_contact;
-        let consistent = consistent_state && (linearised - law.force(delta, q)).abs() <= tolerance * q;
+        let consistent = consistent_state && (linearised - exact).abs() <= tolerance * q;
         contact.in_contact = touches;
         contact.spring = match law {
             ContactLaw::NonlinearHertz { .. } if consistent_state => {
                 let k = contact.spring.stiffness;
-                Spring { stiffness: k, offset: law.force(delta, q) - k * delta }
+                Spring { stiffness: k, offset: exact - k * delta }
             }
             ContactLaw::NonlinearHertz { .. } | ContactLaw::TwoWayHertz { .. } | ContactLaw::OneWayHertz { .. } | ContactLaw::Rigid => law.spring(delta, q),
         };
@@ -447,9 +438,5 @@ mod tests {
         // The linearisation at Q is about 2.4e9 N/m for these data (model.md 4).
         let at_q = hertz.spring(0.0, q).stiffness;
         assert!((at_q / 2.4e9 - 1.0).abs() < 0.05, "{at_q}");
-        for (p, touching) in [(2e4, true), (-q, false)] {
-            let d = hertz.compression_of(p, touching, q);
-            assert!((hertz.force(d, q) - p).abs() < 1e-6 * q, "{p}");
-        }
     }
 }
