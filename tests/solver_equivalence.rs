@@ -71,3 +71,26 @@ fn fast_equals_reference_with_a_banded_axle_system() {
         assert!(force < 1e-10, "fast vs reference ({contact:?}, 16 axles on 100 m): P differs by {force:.3e} Q");
     }
 }
+
+/// A braking train: the rail under a wheel then has the a N' q term, in the rigid blocks of the
+/// fast solver and in the reference's assembled stiffness alike.
+#[test]
+fn fast_equals_reference_while_braking() {
+    for contact in [ContactModel::TwoWayHertz, ContactModel::Rigid] {
+        let mut sims = [SolverKind::Fast, SolverKind::Reference].map(|m| Simulation::new(&short_track(contact, m)).unwrap());
+        let mut worst = 0.0_f64;
+        for sim in &mut sims {
+            sim.inputs_mut().train_acceleration = -3.0;
+        }
+        for _ in 0..3000 {
+            for sim in &mut sims {
+                sim.step(1e-4).unwrap();
+            }
+            let (a, b) = (sims[0].state(), sims[1].state());
+            worst = worst.max(max_diff(&a.q, &b.q) / max_abs(&b.q).max(1e-300)).max(max_diff(&a.x, &b.x) / max_abs(&b.x).max(1e-300));
+        }
+        assert!(sims[0].speed() < 40.0 - 0.8, "the train brakes: {}", sims[0].speed());
+        println!("EQUIVALENCE braking {contact:?}: trajectory {worst:.3e}");
+        assert!(worst < 1e-10, "{contact:?}: fast vs reference while braking differ by {worst:e}");
+    }
+}
