@@ -64,6 +64,8 @@ fn a_decaying_track_holds_no_subnormal_numbers() {
 fn a_step_of_too_many_substeps_is_refused_before_any_work() {
     let mut sim = Simulation::new(&Config { vehicles: 1, ..Config::default() }).unwrap();
     for h in [1e300, 1e4, 100.0 + 1e-3] {
+        // The check first: were it missing, step(h) below would run for ever instead of failing.
+        assert!(sim.check_step(h).is_err(), "h = {h} must be refused");
         let e = sim.step(h).unwrap_err();
         assert!(matches!(e, StepError::TooManySubsteps { .. }), "h = {h}: {e}");
         assert!(e.to_string().contains("at most 1000000"), "{e}");
