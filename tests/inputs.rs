@@ -1,6 +1,6 @@
 //! The host's inputs: the actuator forces of the active suspension and the train's acceleration.
 
-use traintrack::model::{Config, ContactModel, Simulation};
+use traintrack::model::{Config, ContactModel, Simulation, StepError};
 
 /// A constant actuator force F at bogie 1 of a vehicle standing on rigid ground: an internal force
 /// pair, so the wheels and bogies do not move; the secondary suspension there takes the stroke
@@ -39,4 +39,35 @@ fn braking_follows_the_closed_form_kinematics_and_stops() {
         assert!((sim.speed() - v).abs() < 1e-9, "t = {t}: speed {} vs {v}", sim.speed());
         assert!((sim.x_front() - x).abs() < 1e-7, "t = {t}: x_front {} vs {x}", sim.x_front());
     }
+}
+
+/// Rigid contact is validated against its stable step at the start speed; a train that
+/// accelerates out of that range is stopped with an error, and the failed call is undone.
+#[test]
+fn an_accelerating_rigid_train_stops_at_the_edge_of_its_stable_range() {
+    // At dt = 1e-4 rigid contact is stable up to sqrt(8 / 1e-4) = 283 m/s.
+    let c = Config { contact: ContactModel::Rigid, vehicles: 1, speed: 280.0, x0: -30.0, ..Config::default() };
+    let mut sim = Simulation::new(&c).unwrap();
+    sim.inputs_mut().train_acceleration = 10.0;
+    let before = sim.state().clone();
+    let e = sim.step(1.0).unwrap_err();
+    assert!(matches!(e, StepError::Unstable { .. }), "{e}");
+    assert!(e.to_string().contains("m/s, where rigid contact is stable only with steps up to"), "{e}");
+    assert_eq!(sim.state(), &before, "the failed call changes nothing");
+}
+
+/// The inputs' bounds and their messages, through the FMU's setters.
+#[test]
+fn inputs_out_of_range_are_refused_with_their_name() {
+    use traintrack::fmi2::{Model, Phase};
+    use traintrack::traintrack::{value_reference, TrainTrack};
+    let mut model = TrainTrack::new();
+    let (a, f) = (value_reference("train.acceleration").unwrap(), value_reference("vehicle[2].bogie[1].actuator.F").unwrap());
+    let e = model.set_real(a, 50.0, Phase::StepComplete).unwrap_err();
+    assert!(e.contains("train.acceleration = 50") && e.contains("10 m/s2"), "{e}");
+    let e = model.set_real(f, -2e6, Phase::StepComplete).unwrap_err();
+    assert!(e.contains("vehicle[2].bogie[1].actuator.F = -2000000") && e.contains("1000000 N"), "{e}");
+    model.set_real(a, -3.0, Phase::StepComplete).unwrap();
+    assert_eq!(model.get_real(a).unwrap(), -3.0);
+    assert!(model.set_real(a, 1.0, Phase::Terminated).unwrap_err().contains("is an input"));
 }

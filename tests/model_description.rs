@@ -87,8 +87,16 @@ fn outputs_are_listed_in_model_structure_and_calculated() {
     // No output feeds through from an input at the same instant (inputs act over the next step).
     let outputs_block = &structure[..structure.find("</Outputs>").unwrap()];
     assert_eq!(outputs_block.matches("dependencies=\"\"").count(), outputs.len());
-    let inputs = elements.iter().filter(|e| attribute(e, "causality") == Some("input")).count();
-    assert_eq!(inputs, 1 + 16 * 2, "train.acceleration and two actuators per vehicle");
+    let inputs: Vec<&&str> = elements.iter().filter(|e| attribute(e, "causality") == Some("input")).collect();
+    assert_eq!(inputs.len(), 1 + 16 * 2, "train.acceleration and two actuators per vehicle");
+    // Each input's start is the value the binary holds before a host sets it, and it has a unit.
+    let mut model = TrainTrack::new();
+    for element in inputs {
+        let (name, vr) = (attribute(element, "name").unwrap(), attribute(element, "valueReference").unwrap().parse().unwrap());
+        let start: f64 = attribute(element, "start").unwrap_or_else(|| panic!("{name} has no start")).parse().unwrap();
+        assert_eq!(model.get_real(vr).unwrap(), start, "{name}");
+        assert!(attribute(element, "unit").is_some(), "{name} has no unit");
+    }
 }
 
 #[test]

@@ -54,6 +54,8 @@ pub enum StepFailure {
     SingularAxles { axle: usize },
     /// The reference solver's sparse factorization failed.
     Reference(String),
+    /// The law is not stable with this step at the train's speed (it accelerated out of the range).
+    Unstable { speed: f64, limit: f64 },
 }
 
 impl fmt::Display for StepFailure {
@@ -64,6 +66,7 @@ impl fmt::Display for StepFailure {
             Self::SingularVehicle { vehicle } => write!(f, "vehicle {}'s step matrix is singular", vehicle + 1),
             Self::SingularAxles { axle } => write!(f, "the axle system is singular at axle {}", axle + 1),
             Self::Reference(what) => write!(f, "{what}"),
+            Self::Unstable { speed, limit } => write!(f, "unstable at {speed} m/s with steps over {limit} s"),
         }
     }
 }
