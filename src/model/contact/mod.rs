@@ -103,6 +103,15 @@ impl ContactLaw {
         }
     }
 
+    /// Whether a step must iterate the law: its linearisation depends on the solution (which wheels
+    /// touch, Hertz's tangent). The two-way spring and the constraint are linear.
+    pub fn iterates(self) -> bool {
+        match self {
+            Self::OneWayHertz { .. } | Self::NonlinearHertz { .. } => true,
+            Self::TwoWayHertz { .. } | Self::Rigid => false,
+        }
+    }
+
     /// The dynamic contact force P = R - Q at compression δ under an axle load Q.
     pub fn force(self, delta: f64, q: f64) -> f64 {
         match self {
@@ -231,8 +240,11 @@ pub struct ContactSet {
 }
 
 impl ContactSet {
+    /// Every wheel in contact at the static state, linearised there (a law that does not iterate
+    /// keeps this linearisation for good).
     pub fn new(law: ContactLaw, axles: usize, axle_load: f64) -> Self {
-        Self { law, axle_load, motion: TrainMotion::default(), axles: vec![AxleContact::default(); axles], on_track: Vec::with_capacity(axles) }
+        let resting = AxleContact { in_contact: true, spring: law.spring(0.0, axle_load), ..AxleContact::default() };
+        Self { law, axle_load, motion: TrainMotion::default(), axles: vec![resting; axles], on_track: Vec::with_capacity(axles) }
     }
 
     /// The set for a train whose motion at the end of the step is `motion`; each wheel keeps the

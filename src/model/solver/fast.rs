@@ -164,7 +164,7 @@ impl FastStepper {
     /// The law's first linearisation at the predicted compression δ* = V* - W* - r: within O(h²) of
     /// the solution, so that Newton's first iterate usually meets the tolerance.
     fn start_at_prediction(&self, contacts: &mut ContactSet) {
-        if contacts.law.is_constraint() {
+        if !contacts.law.iterates() {
             return;
         }
         for j in 0..contacts.axles.len() {
@@ -276,7 +276,7 @@ impl FastStepper {
 
     /// The law relinearised at every wheel's new compression; true when every wheel was consistent.
     fn relinearise(&mut self, sys: &System, contacts: &mut ContactSet) -> bool {
-        if contacts.law.is_constraint() {
+        if !contacts.law.iterates() {
             return true;
         }
         let tolerance = sys.config.solver.contact_tolerance;

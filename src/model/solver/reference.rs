@@ -67,7 +67,7 @@ pub fn advance(sys: &System, nm: &Newmark, contacts: &mut ContactSet, state: &mu
 /// The law's first linearisation at the predicted compression δ* = V* - N q* - r (as the fast
 /// solver starts).
 fn start_at_prediction(sys: &System, nm: &Newmark, contacts: &mut ContactSet, state: &State) {
-    if sys.law.is_constraint() {
+    if !sys.law.iterates() {
         return;
     }
     for j in 0..contacts.axles.len() {
@@ -122,7 +122,7 @@ fn solve(sys: &System, nm: &Newmark, contacts: &ContactSet, state: &State, per_v
 
 /// The law relinearised at each wheel's compression δ = V - W - r of this solution.
 fn relinearise(sys: &System, contacts: &mut ContactSet, x1: &[f64], per_vehicle: usize) -> bool {
-    if sys.law.is_constraint() {
+    if !sys.law.iterates() {
         return true;
     }
     let nt = sys.track.dofs();
