@@ -5,6 +5,7 @@
 use crate::fmi2::{Model, Phase};
 use crate::model::config::MAX_VEHICLES;
 use crate::model::validation::number;
+use crate::model::inputs;
 use crate::model::irregularity::Spectrum;
 use crate::model::{Config, ContactModel, Inputs, Simulation, SolverKind, State, TrackEnds};
 use serde::{Deserialize, Serialize};
@@ -461,6 +462,12 @@ impl TrainTrack {
         if !value.is_finite() {
             return Err(format!("{} = {value}: expected a finite number", var.name));
         }
+        let in_range = match target {
+            RealTarget::Input(Input::TrainAcceleration) => inputs::check_train_acceleration(var.name, value),
+            RealTarget::Input(Input::Actuator(..)) => inputs::check_actuator_force(var.name, value),
+            RealTarget::Param(_) => Ok(()),
+        };
+        in_range.map_err(|e| e.to_string())?;
         Ok(target)
     }
 

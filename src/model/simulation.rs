@@ -30,6 +30,8 @@ pub enum StepError {
     Singular { time: f64, what: String },
     /// The contact law's iteration did not converge, not even in substeps.
     NotConverged { time: f64, axle: usize, cause: String },
+    /// The train's speed left the range in which the contact law is stable with this step.
+    Unstable { time: f64, speed: f64, dt: f64, limit: f64 },
     /// A response left the physical bounds at time t: the integration has diverged.
     Diverged { time: f64, quantity: String, value: f64, bound: f64, cause: String },
 }
@@ -50,6 +52,14 @@ impl fmt::Display for StepError {
             Self::NotConverged { time, axle, cause } => {
                 write!(f, "the contact law did not converge at t = {} s at axle {} (also in {SUBSTEPS} substeps): {cause}", number(*time), axle + 1)
             }
+            Self::Unstable { time, speed, dt, limit } => write!(
+                f,
+                "at t = {} s the train reached {} m/s, where rigid contact is stable only with steps up to {} s (solver.dt = {} s): use a shorter solver.dt or a lower speed",
+                number(*time),
+                number(*speed),
+                number(*limit),
+                number(*dt)
+            ),
             Self::Diverged { time, quantity, value, bound, cause } => write!(
                 f,
                 "the response diverged at t = {} s: {quantity} reached {}, beyond the physical bound {}; likely cause: {cause}",
@@ -165,6 +175,11 @@ impl Simulation {
 
     fn solve_step(&mut self, h: f64) -> Result<(), StepFailure> {
         let motion = self.state.motion.advanced(h, self.state.inputs.train_acceleration);
+        // The speed was checked against the law's stable step at initialization; an accelerating
+        // train may leave that range.
+        if let Some(limit) = self.system.law.max_stable_dt(motion.speed).filter(|&limit| h > limit) {
+            return Err(StepFailure::Unstable { speed: motion.speed, limit });
+        }
         let (sys, state) = (&self.system, &mut self.state);
         self.contacts.update(&sys.track, &sys.train, &sys.irregularity, &motion, &state.in_contact);
         self.steppers.advance(sys, h, &mut self.contacts, state)?;
@@ -187,6 +202,7 @@ impl Simulation {
                     number(self.system.config.solver.dt)
                 ),
             },
+            StepFailure::Unstable { speed, limit } => StepError::Unstable { time, speed, dt: self.system.config.solver.dt, limit },
             other => StepError::Singular { time, what: other.to_string() },
         }
     }
