@@ -443,7 +443,15 @@ def test_plot_labels_name_the_codes_and_units_and_leave_out_what_a_law_ignores(w
                       "rigid contact"]
     assert [len(line.get_xdata()) for line in first.get_lines()] == [2, 2, 2]
     assert first.get_xlabel() == "speed [m/s]" and first.get_ylabel() == "peak(vehicle[1].body.a) [m/s2]"
-    assert second.get_title() == "two-way Hertz contact"
+    # The title says what the plot holds fixed: its filter and the parameters every run shares.
+    title = first.get_title().replace("\n", " ")
+    assert title.startswith("peak(vehicle[1].body.a) against speed: probe[1].x = 5 m;"), title
+    assert "track.elements = 20; track.length = 20 m; train.x0 = 5 m; vehicles = 1;" in title, title
+    assert "contact" not in title and "kH" not in title, title
+    assert second.get_title().replace("\n", " ").startswith(
+        "time_above(|vehicle[1].body.a|, 0.01) against kH: two-way Hertz contact; probe[1].x = 5 m;")
+    # The legend sits beside the axes (anchored right of them), never over the data.
+    assert first.get_legend().get_bbox_to_anchor().x0 > first.get_window_extent().x1
     assert second.get_xlabel() == "kH [N/m]" and second.get_ylabel() == "time_above(|vehicle[1].body.a|, 0.01) [s]"
     assert [t.get_text() for t in second.get_legend().get_texts()] == ["speed = 40 m/s", "speed = 80 m/s"]
     # No successful run: no plot at all.

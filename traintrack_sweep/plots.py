@@ -5,6 +5,7 @@ read is left out of its curve (the rigid runs of a kH grid are one curve, not on
 
 import math
 import os
+import textwrap
 
 import matplotlib
 
@@ -42,7 +43,7 @@ def _draw(plot, frame, directory, found, units):
     frame = _without_ignored(frame.dropna(subset=[plot.x, plot.y]), plot.curves)
     if frame.empty:
         return None
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    fig, ax = plt.subplots(figsize=(9, 4.8), layout="constrained")
     groups = frame.groupby(list(plot.curves), dropna=False, sort=True) if plot.curves else [((), frame)]
     labelled = False
     for values, curve in groups:
@@ -54,17 +55,30 @@ def _draw(plot, frame, directory, found, units):
     ax.set_ylabel(_axis(plot.y, units))
     ax.set_xscale("log" if plot.logx else "linear")
     ax.set_yscale("log" if plot.logy else "linear")
-    if plot.where:
-        ax.set_title(_label(tuple(plot.where), tuple(plot.where.values()), found))
+    ax.set_title(_caption(plot, frame, found), fontsize="medium")
     if labelled:
-        ax.legend(fontsize="small")
+        # beside the axes, never over the data
+        ax.legend(fontsize="small", loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
     ax.grid(True, alpha=0.3)
     os.makedirs(directory, exist_ok=True)
     path = os.path.join(directory, plot_file_name(plot))
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    # no Software (matplotlib version) chunk: a rerun writes the same bytes
+    fig.savefig(path, dpi=110, metadata={"Software": None})
     plt.close(fig)
     return path
+
+
+def _caption(plot, frame, found):
+    """What the plot holds fixed: its `where` filter and every parameter that all its runs share
+    (the mesh, the train, the track), so that a figure says what it shows on its own."""
+    varying = {plot.x, *plot.curves, *plot.where}
+    shared = [c for c in frame.columns if c not in varying and c in found
+              and found[c].causality == "parameter" and frame[c].nunique(dropna=False) == 1]
+    parts = [_label(tuple(plot.where), tuple(plot.where.values()), found)] if plot.where else []
+    parts += [_label((c,), (frame[c].iloc[0],), found) for c in sorted(shared)]
+    fixed = "; ".join(p for p in parts if p) or "every parameter as in the study file"
+    text = f"{plot.y} against {plot.x}: {fixed}; other parameters at the FMU's defaults"
+    return "\n".join(textwrap.wrap(text, 90))
 
 
 def _axis(column, units):
