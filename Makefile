@@ -8,9 +8,14 @@ SKYHOOK_XML := target/fmu/Skyhook.modelDescription.xml
 
 .PHONY: fmu ssp test rust-test fmu-test run convergence sweep bench readme clean-venv
 
+# Every long command runs through tools/heartbeat.py: its output passes through, a line comes
+# after 10 s of silence (a crate compiling for a minute, a long test), and its time at the end.
+HEARTBEAT := python3 tools/heartbeat.py
+
 # Both FMUs in one cargo invocation and one target directory: the dependencies build once.
 fmu:
-	cargo build --release --workspace --lib --bins
+	@$(HEARTBEAT) "build: cargo build --release (a first build compiles the dependencies, minutes)" -- \
+		cargo build --release --workspace --lib --bins
 	mkdir -p target/fmu
 	target/release/package_fmu target/release/libtraintrack.so $(FMU)
 	target/release/skyhook_model_description > $(SKYHOOK_XML)
@@ -20,10 +25,14 @@ fmu:
 ssp: fmu
 	python3 -m tools.make_ssp target/ssp/Skyhook.ssp
 
-test: rust-test fmu fmu-test
+# The Rust tests, both FMUs, the venv, then the FMU tests; the total time at the end.
+test:
+	@start=$$(date +%s); \
+	$(MAKE) --no-print-directory rust-test fmu fmu-test && \
+	echo "[make test] all passed: total $$(( $$(date +%s) - start )) s"
 
 rust-test:
-	cargo test --release --workspace
+	@$(HEARTBEAT) "make test: cargo test --release --workspace" -- cargo test --release --workspace
 
 # The venv is rebuilt when the pinned requirements change. pip prints a line per package (no
 # --quiet, no progress bars), so the first `make run` is never silent for long. setuptools >= 70.1
@@ -34,19 +43,20 @@ $(VENV)/.installed: fmu-tests/requirements.txt pyproject.toml
 	python3 -m venv $(VENV)
 	$(VENV)/bin/pip install --progress-bar off --upgrade pip
 	$(VENV)/bin/pip install --progress-bar off "setuptools>=70.1"
-	$(VENV)/bin/pip install --progress-bar off -r fmu-tests/requirements.txt
+	@$(HEARTBEAT) "venv: pip install -r fmu-tests/requirements.txt" -- $(VENV)/bin/pip install --progress-bar off -r fmu-tests/requirements.txt
 	$(VENV)/bin/pip install --progress-bar off --no-build-isolation --no-deps -e .
 	touch $@
 
 fmu-test: fmu $(VENV)/.installed
-	$(PYTHON) -m pytest -q fmu-tests
+	@$(HEARTBEAT) "make test: pytest fmu-tests" -- $(PYTHON) -m pytest -q fmu-tests
 
 # The four studies, then their results into docs/ (docs/results.md, the reports, docs/figures/).
 # Every stage says what it does and prints a line at least every 10 s; the total time at the end.
 # The committed outputs carry no wall times and the PNGs no version or date, so a second `make
-# run` leaves `git status` clean.
-run: fmu $(VENV)/.installed
+# run` leaves `git status` clean. The total at the end includes the build and the venv.
+run:
 	@start=$$(date +%s); set -e; \
+	$(MAKE) --no-print-directory fmu $(VENV)/.installed; \
 	stage() { echo "[make run] $$1 (at $$(( $$(date +%s) - start )) s)"; }; \
 	stage "1/5 the paper study: simulations, figures 4-10, out/report.md"; \
 	$(PYTHON) -m study.paper_study --fmu $(FMU) --out out; \
@@ -63,7 +73,7 @@ run: fmu $(VENV)/.installed
 	$(PYTHON) -m tools.publish_readme asbuilt --out out; \
 	$(PYTHON) -m tools.publish_readme daf --out out; \
 	$(PYTHON) -m tools.publish_readme ride --out out; \
-	echo "[make run] done: total $$(( $$(date +%s) - start )) s (without the cargo build and the venv)"
+	echo "[make run] done: total $$(( $$(date +%s) - start )) s (build and venv included)"
 
 # The mesh x dt convergence tables of the published impact numbers (issue 16): docs/convergence.md
 # (continuous track) and docs/convergence-discrete.md (the track-as-built numbers on supports 2 and 3).

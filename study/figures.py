@@ -316,6 +316,7 @@ def fig10(c):
         row[1].set_ylabel("amplitude [m/s$^2$]")
         row[0].set_xlabel("time t [s]")
         row[1].set_xlabel("frequency [Hz]")
+        pl.legend_outside(row[0], where="below", ncols=2)
         pl.legend_outside(row[1])
     pl.caption(fig, f"Fig. 10: mesh effect on the track acceleration at x = L/4 = {0.25 * L:g} m, rigid vs "
                "two-way Hertz on each mesh", v, c.hertz_label,

@@ -26,6 +26,7 @@ import time
 
 import numpy as np
 import pandas as pd
+from matplotlib.ticker import FixedLocator, FormatStrFormatter, NullFormatter
 
 import traintrack_sweep as sweep
 from study import plotting as pl
@@ -123,7 +124,11 @@ def figure(rows, names, path):
         ax.set_xlabel("severity S = D (2 pi v / l)^2 M_w / Q (-)")
         ax.set_ylabel(f"{column} (-), extreme over the 4 wheelsets")
     axs[0].axhline(0.0, color="0.3", lw=0.6)
+    # log scale for the rigid line's growth; the ticks named where the data lie (1-3), not only 1 and 10
     axs[1].set_yscale("log")
+    axs[1].yaxis.set_major_locator(FixedLocator([1, 1.5, 2, 3, 5, 10, 20, 30]))
+    axs[1].yaxis.set_major_formatter(FormatStrFormatter("%g"))
+    axs[1].yaxis.set_minor_formatter(NullFormatter())
     pl.legend_outside(axs[1])
     pl.caption(fig, "Dynamic amplification at a 2 mm cosine dip, one vehicle, one-way Hertz law, v = 20-120 m/s",
                mesh="100 m section: support 1 200 elements; supports 2, 3 0.625 m bays of 2 elements; dt = 1e-4 s")

@@ -191,8 +191,8 @@ def metrics(record, forces, q):
 
 
 def one_run(args):
-    """A worker's task: (seed, c_sky) -> (key, metrics, curve); the curve (x_front in km and the
-    running Wb RMS) only for the figure's seed."""
+    """A worker's task: (seed, c_sky) -> (key, metrics, curve); the curve (x_front in km, the
+    running Wb RMS and the body velocity's running RMS) only for the figure's seed."""
     train_fmu, skyhook_fmu, seed, c_sky, distance, figure_seed = args
     scratch = tempfile.mkdtemp(prefix="traintrack_ride_")
     try:
@@ -205,7 +205,8 @@ def one_run(args):
     m["wall"] = wall
     curve = None
     if seed == figure_seed:
-        curve = (record[:, X] / 1e3, running_rms(wb.weight(record[:, A], FS), RUNNING_RMS))
+        curve = (record[:, X] / 1e3, running_rms(wb.weight(record[:, A], FS), RUNNING_RMS),
+                 running_rms(record[:, V], RUNNING_RMS))
     return (seed, c_sky), m, curve
 
 
@@ -277,31 +278,41 @@ def wheel_table(means):
 
 
 def figure(curves, results, seed, distance, path):
-    """Running Wb RMS against distance for every c_sky (top) and as a ratio to passive (bottom): the
-    effect is about 10 %, which lines on one scale would hide. The legend gives each run's Wb RMS."""
+    """Running RMS against distance for every c_sky: the Wb-weighted body acceleration (top), the
+    body velocity (middle), and both as ratios to passive (bottom). The acceleration's effect is
+    about 10 %, the velocity's about 50 %: lines on one scale would hide the first, and a figure of
+    the acceleration alone would hide the second. The legends give each run's RMS."""
     from study import plotting as pl
-    fig, (top, bottom) = pl.figure(2, 1, width=13, height=7.0, sharex=True)
+    fig, (top, middle, bottom) = pl.figure(3, 1, width=13, height=10.0, sharex=True)
     colours = dict(zip(C_SKY, ("black", "tab:blue", "tab:red")))
-    _, passive = curves[0.0]
-    on = np.arange(len(passive)) * STEP >= SETTLE
+    _, passive_wb, passive_v = curves[0.0]
+    on = np.arange(len(passive_wb)) * STEP >= SETTLE
+    since = f"from {SETTLE * SPEED:g} m"
     for c in C_SKY:
         name = "passive (c_sky = 0)" if c == 0.0 else f"skyhook, c_sky = {c:g} N s/m"
-        xs, y = curves[c]
-        whole = f"{name}: Wb RMS {results[(seed, c)]['wb_rms']:.4f} m/s$^2$ from {SETTLE * SPEED:g} m"
-        top.plot(xs[on], y[on], color=colours[c], lw=1.2 if c == 0.0 else 0.8, label=whole)
+        xs, wb_run, v_run = curves[c]
+        m = results[(seed, c)]
+        lw = 1.2 if c == 0.0 else 0.8
+        top.plot(xs[on], wb_run[on], color=colours[c], lw=lw, label=f"{name}: Wb RMS {m['wb_rms']:.4f} m/s$^2$ {since}")
+        middle.plot(xs[on], 1e3 * v_run[on], color=colours[c], lw=lw,
+                    label=f"{name}: v RMS {1e3 * m['v_rms']:.1f} mm/s {since}")
         if c:
-            bottom.plot(xs[on], y[on] / passive[on], color=colours[c], lw=0.8, label=name)
+            bottom.plot(xs[on], wb_run[on] / passive_wb[on], color=colours[c], lw=0.8,
+                        label=f"{name}: Wb-weighted a / passive")
+            bottom.plot(xs[on], v_run[on] / passive_v[on], color=colours[c], lw=0.8, ls="--",
+                        label=f"{name}: body v / passive")
     bottom.axhline(1.0, color="black", lw=1.0, label="passive (c_sky = 0)")
     top.set_ylabel(f"Wb-weighted body a,\nrunning RMS over {RUNNING_RMS:g} s, m/s$^2$")
-    bottom.set_ylabel("running Wb RMS / passive")
+    middle.set_ylabel(f"body velocity v,\nrunning RMS over {RUNNING_RMS:g} s, mm/s")
+    bottom.set_ylabel("running RMS / passive (-)")
     bottom.set_xlabel("train front position along the line, km")
-    for ax in (top, bottom):
+    for ax in (top, middle, bottom):
         pl.legend_outside(ax)
-    pl.caption(fig, f"A ride over {distance / 1e3:g} km: Wb-weighted (ISO 2631-4) body acceleration of vehicle 1, "
-               "passive vs skyhook (TrainTrack.fmu + Skyhook.fmu)", SPEED, "two-way Hertz, kH = 1.4e8 N/m",
-               f"endless track: window with 30 m margins, {ELEMENT:g} m elements",
+    pl.caption(fig, f"A ride over {distance / 1e3:g} km: Wb-weighted (ISO 2631-4) acceleration and velocity of the "
+               "body of vehicle 1, passive vs skyhook (TrainTrack.fmu + Skyhook.fmu)", SPEED,
+               "two-way Hertz, kH = 1.4e8 N/m", f"endless track: window with 30 m margins, {ELEMENT:g} m elements",
                f"\nGerman high-interference profile 1-200 m, seed {seed}; running RMS over {RUNNING_RMS:g} s "
-               f"({RUNNING_RMS * SPEED:g} m), centred, from {SETTLE * SPEED:g} m on")
+               f"({RUNNING_RMS * SPEED:g} m), centred, {since} on")
     pl.savefig(fig, path)
 
 

@@ -68,19 +68,38 @@ def joint_figure(out_dir, p, cfg, joints):
     return plotting.savefig(fig, os.path.join(out_dir, "asbuilt_joint_p1_p2.png"))
 
 
+# Two- and three-layer flat peaks nearly coincide: the one drawn first wide and light, so that
+# both stay visible (docs/figures.md, item 3).
+FLAT_LINE = {1: {"lw": 1.5, "ms": 6}, 2: {"lw": 4.0, "ms": 10, "alpha": 0.45}, 3: {"lw": 1.2, "ms": 5}}
+
+
 def flat_figure(out_dir, p, cfg, flats):
-    fig, ax = plotting.figure(1, 1, width=11.0, height=5.5)
+    """Peak R against speed for both depth conventions (left), and their ratio fresh / rounded
+    (right): the claim is about that ratio, which two curves on one scale would not show."""
+    fig, (ax, ratio) = plotting.figure(1, 2, width=14.0, height=5.5, width_ratios=(3, 2))
     styles = {1: ("-", "o", "rounded, d = l^2/(16 R)"), 2: ("--", "^", "fresh, d = l^2/(8 R)")}
     for s in sorted({r["support"] for r in flats}):
+        peaks = {}
         for kind in cfg.kinds:
-            sel = [r for r in flats if r["support"] == s and r["kind"] == kind]
+            sel = sorted((r for r in flats if r["support"] == s and r["kind"] == kind), key=lambda r: r["speed"])
+            peaks[kind] = {r["speed"]: r["peak"] for r in sel}
             ls, marker, text = styles[kind]
             ax.plot([r["speed"] for r in sel], [r["peak"] / 1e3 for r in sel], ls=ls, marker=marker,
-                    color=COLOURS[s], label=f"{TITLES[s]}, {text}")
+                    color=COLOURS[s], label=f"{TITLES[s]}, {text}", **FLAT_LINE[s])
+        if {1, 2} <= set(peaks):
+            v = sorted(set(peaks[1]) & set(peaks[2]))
+            ratio.plot(v, [peaks[2][x] / peaks[1][x] for x in v], "o-", color=COLOURS[s], label=TITLES[s],
+                       **FLAT_LINE[s])
     ax.set_xlabel("speed [m/s]")
     ax.set_ylabel("peak R per axle [kN]")
     per_wheel_axis(ax)
-    plotting.legend_outside(ax, where="below")
+    ax.set_title("peak contact force")
+    ratio.axhline(1.0, color="0.3", lw=0.8, ls=":", label="equal peaks")
+    ratio.set_xlabel("speed [m/s]")
+    ratio.set_ylabel("peak R fresh / rounded (-)")
+    ratio.set_title("the depth convention's effect: fresh / rounded")
+    plotting.legend_outside(ax, where="below", ncols=2)
+    plotting.legend_outside(ratio, where="below", ncols=2)
     plotting.caption(fig, f"Wheel flat {1e3 * cfg.flat_length:g} mm on axle 1 (R = {p['wheel.radius']:g} m): peak "
                      "contact force per axle against speed, both depth conventions", law=LAW, mesh=mesh_short(p),
                      more="dt = min(1e-4 s, l / (20 v))")
