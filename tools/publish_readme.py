@@ -16,7 +16,8 @@ that make them (the README links to both; it carries no generated block but its 
         DIR/amplification.png to docs/figures/, DIR/amplification.md to docs/liftoff-amplification-report.md,
         DIR/amplification_findings.md into docs/results.md's <!-- daf:begin --> ... <!-- daf:end -->
   python -m tools.publish_readme bench --table FILE   the table printed by `make bench` into
-        docs/performance.md's <!-- bench:begin --> ... <!-- bench:end -->
+        docs/performance.md's <!-- bench:begin --> ... <!-- bench:end -->, and the targets judged
+        on it into its <!-- targets:begin --> ... <!-- targets:end -->
 
 Links and images inside the blocks are relative to docs/ (figures/..., study-report.md)."""
 import argparse
@@ -112,13 +113,60 @@ def cpu_name():
         return platform.processor() or "unknown CPU"
 
 
+# The performance targets of the issues, judged on the bench table's rows: (the start of the row's
+# measurement, ">=" or "<=", the goal or None for the goal the row prints itself, where it comes from).
+TARGETS = (
+    ("fast vs reference solver, paper scenario, two-way Hertz", ">=", 20.0, "issue 5"),
+    ("fast vs reference solver, paper scenario, rigid", ">=", 20.0, "issue 5"),
+    ("fitted exponent in elements", "<=", 1.1, "issue 5"),
+    ("fitted exponent in vehicles", "<=", 1.1, "issue 5"),
+    ("full step vs floor", "<=", 2.0, "issue 5"),
+    ("nonlinear Hertz vs two-way Hertz step", "<=", 1.5, "issue 11"),
+    ("track.support = 2", "<=", None, "issue 16"),
+    ("track.support = 3", "<=", None, "issue 16"),
+    ("endless track: wall time per simulated second, 10 km vs 1 km", "<=", 1.05, "issue 17"),
+    ("endless track: a window step vs a fixed-section step", "<=", 1.05, "issue 17"),
+    ("endless track: simulated time / wall time, the default 8-car train in its", ">=", 5.0, "issue 17"),
+    ("endless track: simulated time / wall time, the default 8-car train on three layers", ">=", 1.5, "issue 17"),
+)
+
+
+def bench_rows(table):
+    """{measurement: value} of the table printed by `make bench` (its header rows left out)."""
+    rows = {}
+    for line in table:
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) == 2 and cells[0] not in ("measurement", "---"):
+            rows[cells[0]] = cells[1]
+    return rows
+
+
+def targets(rows):
+    """The targets block: each target, the row's value and whether it is met, from the table."""
+    lines = ["| target | from | measured | status |", "| --- | --- | --- | --- |"]
+    for start, op, goal, source in TARGETS:
+        found = [(m, v) for m, v in rows.items() if m.startswith(start)]
+        if not found:
+            lines.append(f"| {start} {op} {goal:g} | {source} | not in this table | not measured |")
+            continue
+        measurement, value = found[0]
+        measured = float(re.match(r"[-+0-9.e]+", value).group())
+        if goal is None:     # the row states its own goal: "...; goal <= ... = 2.66x)"
+            goal = float(re.search(r"goal <= [^=]*= ([0-9.]+)", value).group(1))
+        met = measured >= goal if op == ">=" else measured <= goal
+        status = "met" if met else "**not met**"
+        lines.append(f"| {measurement} {op} {goal:g} | {source} | {value} | {status} |")
+    return "\n".join(lines)
+
+
 def bench(table):
     with open(table) as f:
         rows = [line.rstrip() for line in f if line.startswith("|")]
     header = (f"Measured by `make bench` on {time.strftime('%Y-%m-%d')}: {os.cpu_count()} cores, "
               f"{cpu_name()}. Every figure is a ratio or a rate from the same run.\n")
     replace_block("bench", header + "\n" + "\n".join(rows), PERFORMANCE)
-    print(f"[publish] {len(rows)} table lines into {PERFORMANCE}")
+    replace_block("targets", targets(bench_rows(rows)), PERFORMANCE)
+    print(f"[publish] {len(rows)} table lines and {len(TARGETS)} targets into {PERFORMANCE}")
 
 
 def ride(out):
