@@ -465,3 +465,13 @@ def test_plot_file_names_keep_the_column_names(write_study):
     with pytest.raises(StudyError, match="would both be written to peak_vs_speed.png: give one of them a `name`"):
         write_study(GRID + '\n[[plots]]\nx = "speed"\ny = "peak(vehicle[1].body.a)"\nname = "peak_vs_speed"\n'
                     '\n[[plots]]\nx = "speed"\ny = "rms(vehicle[1].body.a)"\nname = "peak vs speed"\n')
+
+
+def test_plot_axes_show_forces_in_kilo_or_mega_newton_and_small_displacements_in_mm():
+    readable = sweep_plots._readable_unit
+    assert readable("N", pd.Series([1.3e6, -2.0e5])) == (1e3, "kN")     # no bare 1e6 offset beside [N]
+    assert readable("N", pd.Series([2.0e7])) == (1e6, "MN")
+    assert readable("N", pd.Series([950.0, -20.0])) == (1.0, "N")
+    assert readable("m", pd.Series([7.2e-4])) == (1e-3, "mm")
+    assert readable("m", pd.Series([0.5])) == (1.0, "m")
+    assert readable("m/s2", pd.Series([0.05])) == (1.0, "m/s2")

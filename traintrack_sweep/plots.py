@@ -46,13 +46,14 @@ def _draw(plot, frame, directory, found, units):
     fig, ax = plt.subplots(figsize=(9, 4.8), layout="constrained")
     groups = frame.groupby(list(plot.curves), dropna=False, sort=True) if plot.curves else [((), frame)]
     labelled = False
+    scale, y_unit = _readable_unit(units.get(plot.y), frame[plot.y])
     for values, curve in groups:
         curve = curve.drop_duplicates(subset=[plot.x, plot.y]).sort_values(plot.x)
         label = _label(plot.curves, values, found)
         labelled |= bool(label)
-        ax.plot(curve[plot.x], curve[plot.y], marker="o", label=label or None)
+        ax.plot(curve[plot.x], curve[plot.y] / scale, marker="o", label=label or None)
     ax.set_xlabel(_axis(plot.x, units))
-    ax.set_ylabel(_axis(plot.y, units))
+    ax.set_ylabel(_axis(plot.y, {**units, plot.y: y_unit}))
     ax.set_xscale("log" if plot.logx else "linear")
     ax.set_yscale("log" if plot.logy else "linear")
     ax.set_title(_caption(plot, frame, found), fontsize="medium")
@@ -79,6 +80,21 @@ def _caption(plot, frame, found):
     fixed = "; ".join(p for p in parts if p) or "every parameter as in the study file"
     text = f"{plot.y} against {plot.x}: {fixed}; other parameters at the FMU's defaults"
     return "\n".join(textwrap.wrap(text, 90))
+
+
+# Units shown with a prefix when the values are large (forces) or small (displacements), so that
+# an axis never carries a bare "1e6" offset beside "[N]".
+PREFIXED = {"N": ((1e6, "MN"), (1e3, "kN")), "m": ((1e-3, "mm"),)}
+
+
+def _readable_unit(unit, values):
+    """(divisor, unit) for the values of an axis: kN or MN for forces of 10 kN and more, mm for
+    displacements below 0.1 m; the unit as it is otherwise."""
+    largest = float(values.abs().max()) if len(values) else 0.0
+    for divisor, prefixed in PREFIXED.get(unit, ()):
+        if (divisor > 1 and largest >= 10 * divisor) or (divisor < 1 and 0 < largest < 100 * divisor):
+            return divisor, prefixed
+    return 1.0, unit
 
 
 def _axis(column, units):
