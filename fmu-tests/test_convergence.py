@@ -1,8 +1,9 @@
 """The convergence study (study/convergence.py) and the fast run path under it: Richardson against
 sequences whose limit and order are known; the quick study through the FMU (the dt order of a
 published number near Newmark's 2, its published cell equal to the lift-off study's run through
-fmpy's simulate_fmu); traintrack_sweep.cosim bit-identical to simulate_fmu; study/parallel.py
-keeping the order of its runs."""
+fmpy's simulate_fmu); the committed page's published column against the numbers of the committed
+study reports; traintrack_sweep.cosim bit-identical to simulate_fmu; study/parallel.py keeping the
+order of its runs."""
 
 import math
 import os
@@ -15,7 +16,7 @@ from fmpy.simulation import instantiate_fmu
 
 from study import convergence as cv
 from study import liftoff as lo
-from study.model import Model
+from study.model import RIGID, Model
 from study.parallel import FmuRun, map_in_order, simulate_all
 from traintrack_sweep.cosim import co_simulate, communication_points
 
@@ -123,12 +124,105 @@ def _cells(line):
     return re.split(r"(?<!\\)\|", line)[1:-1]
 
 
-def test_committed_page_has_every_number_with_finite_values(fmu_path):
-    text = open(os.path.join(os.path.dirname(__file__), "..", "docs", "convergence.md")).read()
+ROOT = os.path.join(os.path.dirname(__file__), "..")
+
+
+def _committed(*path):
+    with open(os.path.join(ROOT, *path)) as f:
+        return f.read()
+
+
+def _summary_rows(text):
+    """The cells of the committed page's summary table, one list per number."""
     summary = text.split("## Summary")[1].split("## Every cell")[0]
-    body = [_cells(line) for line in summary.splitlines() if line.startswith("| ") and "---" not in line][1:]
+    return [[c.strip() for c in _cells(line)] for line in summary.splitlines()
+            if line.startswith("| ") and "---" not in line][1:]
+
+
+def test_committed_page_has_every_number_with_finite_values(fmu_path):
+    text = _committed("docs", "convergence.md")
+    body = _summary_rows(text)
     labels = [n.label for n in cv.numbers(cv.FULL, Model.load(fmu_path, None))]
-    assert [row[0].strip() for row in body] == labels
+    assert [row[0] for row in body] == labels
     for row in body:              # published, finest, converged, error
-        assert all(math.isfinite(float(c.strip().rstrip(" %"))) for c in row[2:6]), row
+        assert all(math.isfinite(float(c.rstrip(" %"))) for c in row[2:6]), row
     assert "full set" in text     # no wall time in it: test_study.py's COMMITTED_REPORTS
+
+
+def _tables(text):
+    """Every markdown table of a page by the heading above it: {heading: [{column: cell}]}."""
+    tables, heading, header = {}, None, None
+    for line in text.splitlines():
+        if not line.startswith("|"):
+            header = None
+            if line.startswith("#"):
+                heading = line.lstrip("#").strip()
+        elif "---" not in line:
+            cells = [c.strip() for c in _cells(line)]
+            if header is None:
+                header, tables[heading] = cells, []
+            else:
+                tables[heading].append(dict(zip(header, cells)))
+    return tables
+
+
+def _row(table, column, value):
+    (row,) = [r for r in table if r[column] == value]
+    return row
+
+
+def _of_law(cell, law):
+    """One law's value of a 'two-way / one-way / nonlinear' cell."""
+    return cell.split(" / ")[list(lo.LAWS).index(law)]
+
+
+def _reported_dip(number, liftoff):
+    """The lift-off report's per-speed table of the number's dip: its max R or peak body |a|, at
+    the speed the report's summary names for that peak."""
+    p = number.cases[0].params
+    length, speed, law = p["rail.dip.length"], p["speed"], lo.LAW_OF_CODE[p["contact"]]
+    body = number.value is cv.dip_body_a
+    summary = _row(liftoff["Onsets and peaks per dip length"], "dip length", f"{length:g} m")
+    peaks = "peak body \\|a\\|, m/s2 (at m/s)" if body else "peak R, kN (at m/s)"
+    assert _of_law(summary[f"{peaks}: two-way / one-way / nonlinear"], law).endswith(f"({speed:g})"), number.label
+    row = _row(liftoff[f"{length:g} m dip, every grid speed"], "v, m/s", f"{speed:g}")
+    return _of_law(row["peak body \\|a\\|, m/s2: two / one / nonlinear"], law) if body else row[f"{law} max R"]
+
+
+def _reported(number, docs):
+    """The text the committed study report publishes the number as."""
+    p, liftoff, paper = number.cases[0].params, docs["liftoff"], docs["paper"]
+    if number.value is cv.tension_onset:
+        row = _row(liftoff["Onsets and peaks per dip length"], "dip length", f"{p['rail.dip.length']:g} m")
+        return row["two-way: tension onset (bracket)"].split()[0]
+    if number.value is cv.peak_R and "wheel.flat.length" in p:
+        row = _row(liftoff["Wheel flat"], "speed, m/s", f"{p['speed']:g}")
+        return _of_law(row["peak R, kN: two-way / one-way / nonlinear"], lo.LAW_OF_CODE[p["contact"]])
+    if number.value in (cv.peak_R, cv.dip_body_a):
+        return _reported_dip(number, liftoff)
+    if number.value is cv.readme_body_a:
+        return re.search(r"# prints: peak body a ([\d.]+) m/s2", docs["readme"]).group(1)
+    if number.value is cv.section_end_P:
+        (row,) = [r for r in paper["Section-end feature of the rigid contact"]
+                  if r["v [m/s]"] == f"{p['speed']:g}" and r["dt [s]"] == f"{p['solver.dt']:g}"]
+        return row["P of largest \\|P\\| near an end [kN]"].lstrip("-")
+    if number.value is cv.track_a_peak:
+        heading = f"v = {p['speed']:g} m/s, {p['track.elements']} elements"
+        (table,) = [t for h, t in paper.items() if h.startswith(heading)]
+        column = "rigid" if p["contact"] == RIGID else f"H {p['kH']:.1e}"
+        return _row(table, "quantity", "track a at L/4, peak")[column]
+    raise AssertionError(f"no report known for {number.label}")
+
+
+def test_committed_published_column_is_the_reports_numbers(fmu_path):
+    """Every row's published cell, as the committed page shows it, is the committed study report's
+    number at the report's digits: the cell reruns the published run with its reduction."""
+    docs = {"liftoff": _tables(_committed("docs", "liftoff-report.md")),
+            "paper": _tables(_committed("docs", "study-report.md")), "readme": _committed("README.md")}
+    nums = cv.numbers(cv.FULL, Model.load(fmu_path, None))
+    rows = _summary_rows(_committed("docs", "convergence.md"))
+    assert len(rows) == len(nums)
+    for number, row in zip(nums, rows):
+        text = _reported(number, docs)
+        digits = len(text.split(".")[1]) if "." in text else 0
+        assert round(float(row[2]), digits) == float(text), (number.label, row[2], text)

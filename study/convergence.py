@@ -4,7 +4,8 @@
     python -m study.convergence --fmu target/fmu/TrainTrack.fmu --out docs/convergence.md [--quick]
 
 Every number is recomputed from its published run (the lift-off study's cases, the README's
-example, the paper study's section-end run) on track.elements 200/400/800 x solver.dt = dt0, dt0/2,
+example, the paper study's section-end runs and main runs) on track.elements 200/400/800 (the paper
+study's track acceleration, published at 800 elements: 800/1600/3200) x solver.dt = dt0, dt0/2,
 dt0/4 (dt0: the published step, 1e-4 s, or a flat run's l_f/(20 v), so that v dt <= l/10 holds on
 every rung), with the published run's samples per solver step. Richardson extrapolation from the three finest-mesh dt and
 the three finest-dt meshes gives the converged value, the error of the published one and the
@@ -20,6 +21,7 @@ from dataclasses import dataclass
 from functools import partial
 
 import traintrack_sweep as sweep
+from study import analysis as an
 from study import liftoff as lo
 from study import measures as ms
 from study import onsets as on
@@ -47,6 +49,7 @@ class Published:
     interval: float               # its output interval (the cells keep interval / dt)
     outputs: tuple
     reduce: object
+    meshes: tuple = None          # its track.elements ladder if not the config's (the first: the published mesh)
 
 
 @dataclass(frozen=True)
@@ -65,12 +68,20 @@ def peak_R(metrics):
     return max(metrics[0][f"max R{j}"] for j in lo.WHEELSETS)
 
 
+def dip_body_a(metrics):
+    return metrics[0]["peak body a"]
+
+
 def readme_body_a(metrics):
     return metrics[0][README_PEAK_A.column]
 
 
 def section_end_P(metrics):
     return metrics[0]["section-end |P|"]
+
+
+def track_a_peak(metrics):
+    return metrics[0]["a(L/4) peak"]
 
 
 def tension_onset(metrics):
@@ -96,24 +107,31 @@ class Config:
     meshes: tuple                 # track.elements, coarse to fine (the first is the published mesh)
     divisors: tuple               # solver.dt = dt0 / divisor
     dips: tuple                   # (law, dip length m, speed m/s): peak R of the lift-off table
+    dip_body_a: tuple             # (law, dip length m, speed m/s): peak body |a| of the lift-off table
     onsets: tuple                 # (dip length, bracket lo, bracket hi): the two-way tension onsets
     flats: tuple                  # (law, speed): peak R over the wheel flat
     readme: bool                  # the README's example
     section_ends: tuple           # speeds of the paper study's rigid section-end force (its dt0 run)
+    track_a: tuple                # (speed, contact code) of the paper study's peak track |a| at L/4
 
 
 # The speeds are those at which docs/results.md's lift-off tables report each peak (the largest
-# over the grid speeds) and the final bisection brackets of the two-way onsets. The set is what fits
-# in about a quarter of an hour on 2 cores (the 800-element, dt0/4 cell costs 30-60 times the
-# published run); docs/convergence.md lists the published numbers that are not in it yet.
+# over the grid speeds) and the final bisection brackets of the two-way onsets. The one-way peak is
+# the 3 m dip's: over the 0.5 m dip the peak comes before the lift-off, so the one-way run gives the
+# two-way row bit for bit. The flat at 40 m/s: the nonlinear law's largest peak over the flat (the
+# published 4.17 Q). The set is what fits in about a quarter of an hour on 2 cores (the 800-element,
+# dt0/4 cell costs 30-60 times the published run); docs/convergence.md lists the published numbers
+# that are not in it yet.
 FULL = Config("full", meshes=(200, 400, 800), divisors=(1, 2, 4),
-              dips=(("two-way", 0.5, 30.0), ("nonlinear", 0.5, 120.0), ("nonlinear", 1.0, 120.0),
-                    ("two-way", 2.0, 120.0), ("two-way", 3.0, 120.0), ("two-way", 5.0, 120.0)),
-              onsets=((2.0, 60.0, 61.25), (3.0, 90.0, 91.25)),
-              flats=(("nonlinear", 120.0),),
-              readme=True, section_ends=(90.0,))
-QUICK = Config("quick", meshes=(200,), divisors=(1, 2, 4), dips=(("two-way", 0.5, 30.0),),
-               onsets=(), flats=(), readme=False, section_ends=())
+              dips=(("two-way", 0.5, 30.0), ("nonlinear", 0.5, 120.0), ("two-way", 1.0, 50.0),
+                    ("nonlinear", 1.0, 120.0), ("two-way", 2.0, 120.0), ("two-way", 3.0, 120.0),
+                    ("one-way", 3.0, 120.0), ("two-way", 5.0, 120.0)),
+              dip_body_a=(("two-way", 1.0, 40.0),),
+              onsets=((0.5, 15.0, 16.25), (1.0, 30.0, 31.25), (2.0, 60.0, 61.25), (3.0, 90.0, 91.25)),
+              flats=(("nonlinear", 40.0), ("nonlinear", 120.0)),
+              readme=True, section_ends=(30.0, 90.0), track_a=((30.0, ps.RIGID), (30.0, ps.HERTZ)))
+QUICK = Config("quick", meshes=(200,), divisors=(1, 2, 4), dips=(("two-way", 0.5, 30.0),), dip_body_a=(),
+               onsets=(), flats=(), readme=False, section_ends=(), track_a=())
 
 
 def readme_case():
@@ -129,11 +147,11 @@ def from_liftoff(model, case):
                      outputs(metric_list()), liftoff_metrics)
 
 
-def from_paper(model, name, outputs_, reduce):
+def from_paper(model, name, outputs_, reduce, meshes=None):
     cfg = ps.FULL.with_model(model)
     run = {r.name: r for r in ps.scenarios(cfg)}[name]
     return Published(name, ps.start_values(cfg, run), run.stop_time, run.dt, run.output_interval,
-                     outputs_, reduce)
+                     outputs_, reduce, meshes)
 
 
 def liftoff_numbers(cfg, model):
@@ -143,6 +161,9 @@ def liftoff_numbers(cfg, model):
     for law, length, speed in cfg.dips:
         result.append(Number(f"peak R, {length:g} m dip, {law}, {speed:g} m/s", page,
                              (dip(law, length, speed),), peak_R, "kN", 1e-3))
+    for law, length, speed in cfg.dip_body_a:
+        result.append(Number(f"peak body \\|a\\|, {length:g} m dip, {law}, {speed:g} m/s", page,
+                             (dip(law, length, speed),), dip_body_a, "m/s2", 1.0))
     for length, v_lo, v_hi in cfg.onsets:
         result.append(Number(f"two-way tension onset, {length:g} m dip", page,
                              (dip(lo.TENSION_LAW, length, v_lo), dip(lo.TENSION_LAW, length, v_hi)),
@@ -163,6 +184,17 @@ def paper_numbers(cfg, model):
         name = ps.run_name(v, ps.RIGID, ps.FULL.base_kH, ps.FULL.elements, ps.FULL.dt, "kink")
         result.append(Number(f"rigid section-end max \\|P\\|, vehicle 1, {v:g} m/s", page,
                              (from_paper(model, name, forces, paper_section_end),), section_end_P, "kN", 1e-3))
+    # Published at the fine mesh (study-report.md: on 200 elements a(L/4) carries the element-passing
+    # excitation), so its ladder starts there and refines by RATIO like the others.
+    fine = ps.FULL.fine_elements
+    meshes = tuple(fine * RATIO ** i for i in range(len(cfg.meshes)))
+    for v, contact in cfg.track_a:
+        name = ps.run_name(v, contact, ps.FULL.base_kH, fine)
+        label = "rigid" if contact == ps.RIGID else f"two-way Hertz kH = {ps.FULL.base_kH:.1e} N/m"
+        result.append(Number(f"peak track \\|a\\| at L/4, {label}, {v:g} m/s (published at {fine} el.: "
+                             f"meshes {'/'.join(str(m) for m in meshes)})", "study-report.md",
+                             (from_paper(model, name, ("probe[1].a",), paper_track_a, meshes),),
+                             track_a_peak, "m/s2", 1.0))
     return result
 
 
@@ -189,11 +221,20 @@ def paper_section_end(model, result):
     return {"section-end |P|": abs(ms.section_end_extreme(model, ps.FULL.length, result)[0]) * 1e3}
 
 
+def paper_track_a(model, result):
+    """Section 3 of study-report.md: the peak |a| at L/4 over the whole record."""
+    return {"a(L/4) peak": an.peak(result["probe[1].a"])}
+
+
+def meshes_of(cfg, published):
+    return published.meshes or cfg.meshes
+
+
 def cell_runs(cfg, published):
     """(mesh, divisor) -> FmuRun of one published run: its step divided, its samples per step kept."""
     return {(ne, k): FmuRun({**published.params, "track.elements": ne, "solver.dt": published.dt / k},
                             published.stop_time, published.interval / k, published.outputs)
-            for ne in cfg.meshes for k in cfg.divisors}
+            for ne in meshes_of(cfg, published) for k in cfg.divisors}
 
 
 def cell_metrics(fmu, model, item):
@@ -272,11 +313,12 @@ class Row:
 def rows(cfg, nums, cells):
     result = []
     for n in nums:
+        meshes = meshes_of(cfg, n.cases[0])
         grid = {(ne, k): n.value(CaseMetrics(n.cases, [cells[(c.name, ne, k)] for c in n.cases]))
-                for ne in cfg.meshes for k in cfg.divisors}
-        fine_mesh, fine_dt = cfg.meshes[-1], cfg.divisors[-1]
+                for ne in meshes for k in cfg.divisors}
+        fine_mesh, fine_dt = meshes[-1], cfg.divisors[-1]
         in_dt = extrapolate(*(grid[(fine_mesh, k)] for k in cfg.divisors))
-        in_mesh = extrapolate(*(grid[(ne, fine_dt)] for ne in cfg.meshes)) if len(cfg.meshes) == 3 else None
+        in_mesh = extrapolate(*(grid[(ne, fine_dt)] for ne in meshes)) if len(meshes) == 3 else None
         result.append(Row(n, grid, in_dt, in_mesh))
     return result
 
@@ -298,9 +340,10 @@ def order_text(e):
 
 def summary_table(cfg, table):
     dt_cols = "dt0, dt0/" + ", dt0/".join(str(k) for k in cfg.divisors[1:])
-    lines = [f"| number | unit | published ({cfg.meshes[0]} el., dt0) | finest ({cfg.meshes[-1]} el., dt0/{cfg.divisors[-1]}) "
+    lines = [f"| number | unit | published ({cfg.meshes[0]} el. unless the row names its meshes, dt0) "
+             f"| finest ({cfg.meshes[-1]} el. or the row's finest mesh, dt0/{cfg.divisors[-1]}) "
              f"| converged (Richardson) | error of the published value | observed order in dt ({dt_cols}) "
-             f"| observed order in the mesh ({'/'.join(str(m) for m in cfg.meshes)} el.) |",
+             f"| observed order in the mesh ({'/'.join(str(m) for m in cfg.meshes)} el. or the row's meshes) |",
              "|---|---|---|---|---|---|---|---|"]
     for r in table:
         u, s = r.number.unit, r.number.scale
@@ -318,7 +361,7 @@ def grid_tables(cfg, table):
                   "| track.elements | " + " | ".join(f"dt = {step / k:.4g} s" for k in cfg.divisors) + " |",
                   "|---|" + "---|" * len(cfg.divisors)]
         lines += [f"| {ne} | " + " | ".join(fmt(r.grid[(ne, k)] * s, u) for k in cfg.divisors) + " |"
-                  for ne in cfg.meshes]
+                  for ne in meshes_of(cfg, r.number.cases[0])]
         lines.append("")
     return lines
 
@@ -344,7 +387,8 @@ def page(cfg, model, table):
     lines = ["# Convergence of the published impact numbers: mesh x dt", "",
              f"Generated by `make convergence` (`python -m study.convergence`, {cfg.name} set); do not edit. "
              "Each number is recomputed from the run it is published from (same parameters and stop time, "
-             f"the same samples per solver step) on track.elements = {'/'.join(str(m) for m in cfg.meshes)} x "
+             f"the same samples per solver step) on track.elements = {'/'.join(str(m) for m in cfg.meshes)} (a "
+             "row that names its meshes is on those, the first one its published mesh) x "
              f"solver.dt = dt0/{', dt0/'.join(str(k) for k in cfg.divisors)}. dt0 is the published run's "
              f"step: {model['solver.dt']:g} s, or for a wheel flat l_f / (20 v) (the lift-off study's), so "
              "that v dt <= l / 10 (the FMU's rule for short irregularities) holds on every rung. All runs "
@@ -356,12 +400,15 @@ def page(cfg, model, table):
              f"converge monotonically) or outside {ORDER_RANGE[0]:g}-{ORDER_RANGE[1]:g}, the last difference itself "
              "is taken as the error, without extrapolation. Error of the published value: (published - "
              "converged) / converged.", "",
-             "Not in the table yet (their runs are the long ones: low speeds, 8 vehicles): the peak R of "
-             "the 1 m dip at 50 m/s and of the one-way law (equal to the two-way law's wherever the peak "
-             "comes before a lift-off), the peak body accelerations of the dips, the two-way onsets of the "
-             "0.5 and 1 m dips (15-31 m/s), the flat at 10-90 m/s, the rigid section-end force at 30 m/s and "
-             "the paper study's peak track acceleration at L/4 (its 200 vs 800 element check is in "
-             "study-report.md). By design not in it: the one-way and nonlinear lift-off onsets are bracket "
+             "Not in the table yet (left out to keep `make convergence` within about 25 minutes on 2 cores): "
+             "the one-way law's peak R over the 0.5, 1, 2 and 5 m dips (over the 0.5 m dip its peak comes "
+             "before the lift-off, so the run gives the two-way row bit for bit; over the others it is within "
+             "0.01 % of the two-way law's on the published cell), the nonlinear law's peak R over the 2, 3 and "
+             "5 m dips, the peak body accelerations of the other dips and laws, the flat at 10, 20, 60 and "
+             "90 m/s and the two-way and one-way laws' flat peaks, and the paper study's track acceleration "
+             "at 60 and 90 m/s, at the other kH and on its 200-element runs (published beside the "
+             "800-element values in study-report.md section 3; on 200 elements it carries the "
+             "element-passing excitation). By design not in it: the one-way and nonlinear lift-off onsets are bracket "
              "midpoints, uncertain by the bracket's half width (0.6 m/s), not a smooth function of mesh and dt.", "",
              "## Summary", ""]
     lines += summary_table(cfg, table)
