@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::sim::{fast_vs_reference, record, worst_relative};
+use common::sim::{assert_fast_equals_reference_in_window, record, worst_relative};
 use traintrack::model::irregularity::Spectrum;
 use traintrack::model::track::TrackExtent;
 use traintrack::model::{Config, ContactModel, Simulation};
@@ -170,13 +170,7 @@ fn fast_equals_reference_in_the_window() {
     ] {
         let mut c = window_config(Case::Dip, 60.0, 10.0, 10.0);
         c.contact = contact;
-        let (trajectory, force, travel) = fast_vs_reference(&c, 1500);
-        assert!(travel > 5.0, "the window must have moved");
-        println!("ORACLE window fast vs reference ({contact:?}): state {trajectory:.3e}, P {force:.3e} Q");
-        assert!(
-            trajectory < 1e-10 && force < 1e-10,
-            "{contact:?}: {trajectory}, {force}"
-        );
+        assert_fast_equals_reference_in_window(&c, 1500, 5.0, &format!("{contact:?}"));
     }
 }
 

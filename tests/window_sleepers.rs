@@ -7,7 +7,7 @@
 
 mod common;
 
-use common::sim::{fast_vs_reference, record, worst_relative};
+use common::sim::{assert_fast_equals_reference_in_window, record, worst_relative};
 use traintrack::model::track::{Support, TrackExtent};
 use traintrack::model::{Config, ContactModel, Simulation, State};
 
@@ -159,13 +159,7 @@ fn fast_equals_reference_in_the_window_on_sleepers() {
         for contact in ContactModel::ALL {
             let mut c = window_config(support, Case::Dip, 60.0, 10.0, 10.0);
             c.contact = contact;
-            let (trajectory, force, travel) = fast_vs_reference(&c, 1000);
-            assert!(travel > 4.0 * SPACING, "the window must have moved");
-            println!("ORACLE window on {support:?}, fast vs reference ({contact:?}): state {trajectory:.3e}, P {force:.3e} Q");
-            assert!(
-                trajectory < 1e-10 && force < 1e-10,
-                "{support:?} {contact:?}: {trajectory}, {force}"
-            );
+            assert_fast_equals_reference_in_window(&c, 1000, 4.0 * SPACING, &format!("{support:?} {contact:?}"));
         }
     }
 }

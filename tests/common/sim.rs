@@ -90,7 +90,7 @@ pub fn worst_relative(a: &[Vec<f64>], b: &[Vec<f64>]) -> f64 {
 /// The fast solver against the reference solver on `c` over `steps` steps of 1e-4 s: the largest
 /// state difference relative to the reference's largest entry (track q, vehicle x), the largest
 /// contact-force difference over Q, and the window's travel (the two windows must move together).
-pub fn fast_vs_reference(c: &Config, steps: usize) -> (f64, f64, f64) {
+fn fast_vs_reference(c: &Config, steps: usize) -> (f64, f64, f64) {
     let max_abs = |v: &[f64]| v.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
     let max_diff = |a: &[f64], b: &[f64]| a.iter().zip(b).fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()));
     let mut fast = new_sim(c);
@@ -114,4 +114,14 @@ pub fn fast_vs_reference(c: &Config, steps: usize) -> (f64, f64, f64) {
         force = force.max(max_diff(&a.p, &b.p) / q);
     }
     (trajectory, force, fast.window_x0() - x0)
+}
+
+/// The window tests' fast = reference check: over `steps` steps the window travels more than
+/// `min_travel` m, and the fast solver's states are within 1e-10 of the reference's largest
+/// entries and its contact forces within 1e-10 Q (the measure of tests/solver_equivalence.rs).
+pub fn assert_fast_equals_reference_in_window(c: &Config, steps: usize, min_travel: f64, what: &str) {
+    let (trajectory, force, travel) = fast_vs_reference(c, steps);
+    assert!(travel > min_travel, "{what}: the window must have moved");
+    println!("ORACLE window fast vs reference ({what}): state {trajectory:.3e}, P {force:.3e} Q");
+    assert!(trajectory < 1e-10 && force < 1e-10, "{what}: {trajectory}, {force}");
 }
