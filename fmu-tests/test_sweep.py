@@ -467,7 +467,18 @@ def test_plot_file_names_keep_the_column_names(write_study):
                     '\n[[plots]]\nx = "speed"\ny = "rms(vehicle[1].body.a)"\nname = "peak vs speed"\n')
 
 
-def test_plot_axes_show_forces_in_kilo_or_mega_newton_and_small_displacements_in_mm():
+def test_plot_axes_show_forces_in_kilo_or_mega_newton_and_small_displacements_in_mm(write_study, monkeypatch,
+                                                                                    tmp_path):
+    column = f"min({FRONT_R})"
+    study = write_study(GRID + f'\n[[plots]]\nx = "speed"\ny = "{column}"\n')
+    rows = [{"case": c.name, **c.params, "stop_time": c.stop_time, column: 1.2e5 + c.params["speed"],
+             "status": "ok"} for c in study.cases]
+    figures = []
+    monkeypatch.setattr(sweep_plots.plt, "close", figures.append)
+    draw_plots(study, pd.DataFrame(rows), tmp_path / "plots")
+    ax = figures[0].axes[0]
+    assert ax.get_ylabel() == f"{column} [kN]"
+    assert sorted({float(y) for line in ax.get_lines() for y in line.get_ydata()}) == [120.04, 120.08]
     readable = sweep_plots._readable_unit
     assert readable("N", pd.Series([1.3e6, -2.0e5])) == (1e3, "kN")     # no bare 1e6 offset beside [N]
     assert readable("N", pd.Series([2.0e7])) == (1e6, "MN")
