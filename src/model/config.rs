@@ -163,6 +163,9 @@ impl Config {
             Support::TwoLayer | Support::ThreeLayer => {}
         }
         non_negative("track.mu", t.mu)?;
+        // Checked whatever the rail, as the sleepers' data are whatever the support.
+        in_range("track.rail.kGA", t.rail_shear)?;
+        in_range("track.rail.rhoI", t.rail_rotary_inertia)?;
         // The window's own checks (at least one period, within the element limit) need the
         // period and the train: System::new makes them.
         in_range("track.window.margin", t.window_margin)?;

@@ -7,6 +7,7 @@ use crate::model::config::TrackExtent;
 use crate::model::config::MAX_VEHICLES;
 use crate::model::inputs;
 use crate::model::irregularity::{FlatKind, Spectrum};
+use crate::model::track::Rail;
 use crate::model::{Config, ContactModel, Inputs, Simulation, SolverKind, Support, TrackEnds};
 
 mod generated {
@@ -29,6 +30,8 @@ pub fn real_parameter(c: &mut Config, p: RealParameter) -> &mut f64 {
         RealParameter::TrackC => &mut c.track.c,
         RealParameter::TrackMu => &mut c.track.mu,
         RealParameter::WindowMargin => &mut c.track.window_margin,
+        RealParameter::RailShear => &mut c.track.rail_shear,
+        RealParameter::RailRotaryInertia => &mut c.track.rail_rotary_inertia,
         RealParameter::Dt => &mut c.solver.dt,
         RealParameter::ProbeX(i) => &mut c.probes[i],
         RealParameter::Mc => &mut v.mc,
@@ -94,6 +97,7 @@ pub fn integer_parameter(c: &Config, p: IntegerParameter) -> i32 {
         IntegerParameter::FlatKind => WheelFlatKindCode::from(c.rail.flat_kind).code(),
         IntegerParameter::TrackSupport => TrackSupportCode::from(c.track.support).code(),
         IntegerParameter::SleeperElements => c.track.sleepers.elements_per_bay as i32,
+        IntegerParameter::TrackRail => TrackRailCode::from(c.track.rail).code(),
     }
 }
 
@@ -111,6 +115,7 @@ pub enum IntegerValue {
     FlatKind(FlatKind),
     TrackSupport(Support),
     SleeperElements(usize),
+    TrackRail(Rail),
 }
 
 /// The Integer value `value` of parameter `p`, or why it is refused. The ranges the model checks
@@ -177,6 +182,12 @@ pub fn integer_value(p: IntegerParameter, value: i32) -> Result<IntegerValue, St
             usize::try_from(value)
                 .map_err(|_| refused("track.sleeper.elements", "an even number of elements per bay >= 2"))?,
         ),
+        IntegerParameter::TrackRail => IntegerValue::TrackRail(decode(
+            "track.rail",
+            value,
+            TrackRailCode::from_code,
+            TrackRailCode::EXPECTED,
+        )?),
     })
 }
 
@@ -206,6 +217,7 @@ pub fn set_integer_parameter(c: &mut Config, value: IntegerValue) {
         IntegerValue::FlatKind(kind) => c.rail.flat_kind = kind,
         IntegerValue::TrackSupport(support) => c.track.support = support,
         IntegerValue::SleeperElements(n) => c.track.sleepers.elements_per_bay = n,
+        IntegerValue::TrackRail(rail) => c.track.rail = rail,
     }
 }
 

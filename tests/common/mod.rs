@@ -1,11 +1,13 @@
 //! Independent analytical oracles for the TrainTrack model tests.
 //!
-//! Nothing here calls into `traintrack::model` except the small run helpers in [`sim`]:
+//! Nothing here calls into `traintrack::model` except the small run helpers in [`sim`] and the
+//! frequency-domain solve of a track's own matrices in [`frequency`]:
 //! every reference value is computed from closed forms (model.md section 7) or from
 //! textbook linear algebra on matrices derived here from first principles.
 #![allow(dead_code)]
 
 pub mod beam;
+pub mod frequency;
 pub mod poly;
 pub mod sim;
 pub mod vehicle;

@@ -1,5 +1,6 @@
 //! Small helpers to set up and drive `traintrack::model::Simulation` for the oracle tests.
 
+use traintrack::model::numerics::banded::{BandLdlt, SymBand};
 use traintrack::model::{Config, ContactModel, Simulation, SolverKind, SolverSettings, TrackConfig};
 
 /// Bare track (no vehicles), the given mesh, paper track data, default everything else.
@@ -124,4 +125,20 @@ pub fn assert_fast_equals_reference_in_window(c: &Config, steps: usize, min_trav
     assert!(travel > min_travel, "{what}: the window must have moved");
     println!("ORACLE window fast vs reference ({what}): state {trajectory:.3e}, P {force:.3e} Q");
     assert!(trajectory < 1e-10 && force < 1e-10, "{what}: {trajectory}, {force}");
+}
+
+/// The static solution K q = f of a point load P at x on a bare track of these data.
+pub fn static_deflection(c: &Config, x: f64, p: f64) -> (Simulation, Vec<f64>) {
+    let sim = new_sim(c);
+    let sys = sim.system();
+    let mut k: SymBand = sys.matrices.stiffness.clone();
+    for (i, free) in sys.track.free.iter().enumerate() {
+        if !free {
+            k.make_identity_row(i);
+        }
+    }
+    let mut f = vec![0.0; sys.track.dofs()];
+    sys.track.shape_at(x).unwrap().spread(p, &mut f);
+    BandLdlt::factor(&k).unwrap().solve_in_place(&mut f);
+    (sim, f)
 }

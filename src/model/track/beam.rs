@@ -1,9 +1,55 @@
-//! The rail as an Euler-Bernoulli beam element: the Hermite cubic shape functions N, N', N'' and
-//! the consistent element matrices ∫ N Nᵀ dx and ∫ N'' N''ᵀ dx (model.md section 2). The track
-//! assembles them; the rail under a wheel reads a [`Shape`].
+//! The rail's beam theory ([`Rail`], `track.rail`) and its elements: the Euler-Bernoulli Hermite
+//! cubics N, N', N'' with the consistent element matrices ∫ N Nᵀ dx and ∫ N'' N''ᵀ dx (model.md
+//! section 2), or the Timoshenko rail's interdependent-interpolation element ([`super::timoshenko`],
+//! model.md 2f). The track assembles them; the rail under a wheel reads a [`Shape`] of the
+//! element's own deflection interpolation.
 
-/// Hermite shape functions of one element evaluated at a point, with the end conditions
-/// applied (entries of eliminated DOFs are zero).
+use super::timoshenko;
+use serde::{Deserialize, Serialize};
+
+/// The rail's beam theory (`track.rail`; its codes and `Default`, the start, are the seam's).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Rail {
+    /// Bending only (the paper's): DOFs w, w' per node.
+    EulerBernoulli,
+    /// Shear and rotary inertia too (kGA, rhoI): DOFs w, psi per node.
+    Timoshenko,
+}
+
+impl Rail {
+    /// Elements of the rail per element of the track's mesh (`track.elements`,
+    /// `track.sleeper.elements`): the Timoshenko element converges as h² and needs a finer mesh
+    /// than the Hermite cubics for the same accuracy ([`timoshenko::SUBDIVISION`]).
+    pub fn elements_per_mesh_element(self) -> usize {
+        match self {
+            Self::EulerBernoulli => 1,
+            Self::Timoshenko => timoshenko::SUBDIVISION,
+        }
+    }
+}
+
+/// The element the rail is assembled from, with what its shapes depend on.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum RailElement {
+    /// Hermite cubics.
+    EulerBernoulli,
+    /// The interdependent-interpolation element with shear parameter phi = 12 EI / (kGA h²).
+    Timoshenko { phi: f64 },
+}
+
+impl RailElement {
+    /// The deflection's shape functions at local coordinate xi in [0, 1] of an element of length h.
+    pub fn shape(self, xi: f64, h: f64) -> Shape {
+        match self {
+            Self::EulerBernoulli => hermite(xi, h),
+            Self::Timoshenko { phi } => timoshenko::shape(xi, h, phi),
+        }
+    }
+}
+
+/// The rail deflection's shape functions of one element evaluated at a point, with the end
+/// conditions applied (entries of eliminated DOFs are zero). The second DOF of a node is w' on the
+/// Euler-Bernoulli rail, the rotation psi on the Timoshenko rail.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Shape {
     /// Global index of the element's first DOF (w of its left node).

@@ -1,10 +1,15 @@
 //! The track: an Euler-Bernoulli beam, discretized with Hermite cubic elements (DOFs w, w' at
-//! every node), on a viscoelastic Winkler foundation (support 1: DOF 2i = w_i, 2i + 1 = w'_i) or
-//! on pads, sleepers and ballast ([`supports`]: supports 2 and 3, their DOFs between the rail's).
+//! every node), or a Timoshenko beam of interdependent-interpolation elements (DOFs w, psi;
+//! [`timoshenko`], model.md 2f), on a viscoelastic Winkler foundation (support 1: DOF 2i = w_i,
+//! 2i + 1 = w'_i or psi_i) or on pads, sleepers and ballast ([`supports`]: supports 2 and 3, their
+//! DOFs between the rail's).
 //!
 //! Assembled are the consistent matrices M = ∫ N Nᵀ dx and Kb = ∫ N'' N''ᵀ dx, so that
 //! B_tt = m M, C_tt = c M + mu EI Kb, K_tt = EI Kb + k M (model.md section 2); for the discrete
-//! supports B_tt = m M, C_tt = mu EI Kb, K_tt = EI Kb plus the layers (model.md section 2b).
+//! supports B_tt = m M, C_tt = mu EI Kb, K_tt = EI Kb plus the layers (model.md section 2b). The
+//! Timoshenko rail's Kb is its stiffness per EI, bending and shear together (so the retardation mu
+//! acts on both, a material loss of E and G alike), and B_tt gains its rotary inertia rhoI R with
+//! R = ∫ N_psi N_psiᵀ dx.
 
 use super::defaults;
 use super::numerics::banded::{PeriodicPair, SymBand};
@@ -13,10 +18,11 @@ use serde::{Deserialize, Serialize};
 
 pub mod beam;
 pub mod supports;
+pub mod timoshenko;
 pub mod window;
 
-pub use beam::Shape;
-use beam::{element_bending, element_mass, hermite};
+use beam::{element_bending, element_mass};
+pub use beam::{Rail, RailElement, Shape};
 pub use supports::{Layout, SleeperConfig, Support};
 
 /// Boundary conditions at x = 0 and x = L (`track.ends`; its codes and `Default`, the start, are
@@ -67,6 +73,23 @@ pub struct TrackConfig {
     /// Track ahead of the front axle and behind the last one in the endless track's window, m.
     #[serde(default = "default_window_margin")]
     pub window_margin: f64,
+    /// The rail's beam theory (`track.rail`).
+    #[serde(default)]
+    pub rail: Rail,
+    /// Timoshenko rail: shear stiffness kGA, N (`track.rail.kGA`).
+    #[serde(default = "default_rail_shear")]
+    pub rail_shear: f64,
+    /// Timoshenko rail: rotary inertia rhoI per length, kg m (`track.rail.rhoI`).
+    #[serde(default = "default_rail_rotary_inertia")]
+    pub rail_rotary_inertia: f64,
+}
+
+fn default_rail_shear() -> f64 {
+    defaults::RAIL_SHEAR
+}
+
+fn default_rail_rotary_inertia() -> f64 {
+    defaults::RAIL_ROTARY_INERTIA
 }
 
 /// The start of `track.window.margin` (docs/window.md has the measurement behind it).
@@ -84,16 +107,32 @@ impl TrackConfig {
         }
     }
 
-    /// The DOF layout these data give (a validated configuration).
+    /// The DOF layout these data give (a validated configuration). The rail's elements are the
+    /// mesh's, each split into the rail's elements per mesh element; the period stays the mesh's.
     pub fn layout(&self) -> Layout {
+        let split = self.rail.elements_per_mesh_element();
         match self.support {
-            Support::Continuous => Layout::continuous(self.elements, self.length / self.elements as f64),
+            Support::Continuous => Layout {
+                per_bay: split,
+                stride: 2 * split,
+                ..Layout::continuous(self.elements, self.length / self.elements as f64)
+            },
             Support::TwoLayer | Support::ThreeLayer => Layout::discrete(
                 self.support,
                 self.sleepers.bays(self.length).unwrap_or(1),
-                self.sleepers.elements_per_bay,
+                self.sleepers.elements_per_bay * split,
                 self.sleepers.spacing,
             ),
+        }
+    }
+
+    /// The element the rail is assembled from on elements of length h.
+    pub fn rail_element(&self, h: f64) -> RailElement {
+        match self.rail {
+            Rail::EulerBernoulli => RailElement::EulerBernoulli,
+            Rail::Timoshenko => RailElement::Timoshenko {
+                phi: timoshenko::shear_parameter(self.ei, self.rail_shear, h),
+            },
         }
     }
 
@@ -124,6 +163,9 @@ impl Default for TrackConfig {
             sleepers: SleeperConfig::default(),
             extent: TrackExtent::default(),
             window_margin: defaults::WINDOW_MARGIN,
+            rail: Rail::default(),
+            rail_shear: defaults::RAIL_SHEAR,
+            rail_rotary_inertia: defaults::RAIL_ROTARY_INERTIA,
         }
     }
 }
@@ -134,12 +176,22 @@ impl TrackConfig {
         (self.equivalent_k() / (4.0 * self.ei)).powf(0.25)
     }
 
-    /// The static deflection under a point load of `load` N, m: F β / 2k on the infinite beam on
-    /// the foundation (for the discrete supports the equivalent one, k_eq = series stiffness / l_s,
-    /// within a few 0.1 % of the discrete track's own: model.md 2b). The divergence bound of the
-    /// rail is a multiple of it.
+    /// The static deflection under a point load of `load` N, m, on the infinite beam on the
+    /// foundation (for the discrete supports the equivalent one, k_eq = series stiffness / l_s,
+    /// within a few 0.1 % of the discrete track's own: model.md 2b). Euler-Bernoulli: F β / 2k.
+    /// Timoshenko: the beam's stiffness per wavenumber xi is EI xi⁴ / (1 + s xi²), s = EI / kGA,
+    /// so w0 = (F / pi) ∫₀^∞ (1 + s xi²) / (EI xi⁴ + k s xi² + k) dxi
+    ///      = F (1 / sqrt(k) + s / sqrt(EI)) / (2 sqrt(2 sqrt(EI k) + k s))
+    /// (docs/track.md; it is F β / 2k at s = 0). The divergence bound of the rail is a multiple of it.
     pub fn point_load_deflection(&self, load: f64) -> f64 {
-        load * self.beta() / (2.0 * self.equivalent_k())
+        let k = self.equivalent_k();
+        match self.rail {
+            Rail::EulerBernoulli => load * self.beta() / (2.0 * k),
+            Rail::Timoshenko => {
+                let s = self.ei / self.rail_shear;
+                load * (1.0 / k.sqrt() + s / self.ei.sqrt()) / (2.0 * (2.0 * (self.ei * k).sqrt() + k * s).sqrt())
+            }
+        }
     }
 }
 
@@ -157,8 +209,13 @@ pub struct Track {
     pub free: Vec<bool>,
     /// ∫ N Nᵀ dx, with eliminated DOFs' rows and columns zero.
     pub mass: SymBand,
-    /// ∫ N'' N''ᵀ dx, with eliminated DOFs' rows and columns zero.
+    /// ∫ N'' N''ᵀ dx (Timoshenko: the stiffness per EI), with eliminated DOFs' rows and columns zero.
     pub bending: SymBand,
+    /// The rail's element, whose shapes [`Track::shape_at`] evaluates.
+    pub element: RailElement,
+    /// The Timoshenko rail's ∫ N_psi N_psiᵀ dx (None on the Euler-Bernoulli rail), with eliminated
+    /// DOFs' rows and columns zero.
+    pub rotary: Option<SymBand>,
 }
 
 impl Track {
@@ -175,9 +232,17 @@ impl Track {
             free[1] = false;
             free[last + 1] = false;
         }
-        let (me, ke) = (element_mass(h), element_bending(h));
-        let mut mass = SymBand::with_half_band(ndof, layout.half_band());
-        let mut bending = SymBand::with_half_band(ndof, layout.half_band());
+        let element = cfg.rail_element(h);
+        let (me, ke, re) = match element {
+            RailElement::EulerBernoulli => (element_mass(h), element_bending(h), None),
+            RailElement::Timoshenko { phi } => {
+                let t = timoshenko::element(h, phi);
+                (t.mass, t.stiffness, Some(t.rotary))
+            }
+        };
+        let band = || SymBand::with_half_band(ndof, layout.half_band());
+        let (mut mass, mut bending) = (band(), band());
+        let mut rotary = re.map(|_| band());
         for e in 0..ne {
             let (left, right) = (layout.node_dof(e), layout.node_dof(e + 1));
             let dof = |a: usize| if a < 2 { left + a } else { right + a - 2 };
@@ -187,6 +252,9 @@ impl Track {
                     if free[i] && free[j] {
                         mass.add(i, j, me[a][b]);
                         bending.add(i, j, ke[a][b]);
+                        if let (Some(r), Some(re)) = (rotary.as_mut(), re.as_ref()) {
+                            r.add(i, j, re[a][b]);
+                        }
                     }
                 }
             }
@@ -199,6 +267,8 @@ impl Track {
             free,
             mass,
             bending,
+            element,
+            rotary,
         }
     }
 
@@ -253,7 +323,7 @@ impl Track {
         // there, and the element must not depend on the last bits of a summed position.
         let e = ((x / h + NODE_SNAP).floor() as usize).min(self.elements - 1);
         let xi = ((x - e as f64 * h) / h).clamp(0.0, 1.0);
-        let mut s = hermite(xi, h);
+        let mut s = self.element.shape(xi, h);
         s.first_dof = self.layout.node_dof(e);
         s.second_dof = self.layout.node_dof(e + 1);
         for a in 0..4 {
@@ -268,7 +338,7 @@ impl Track {
 }
 
 /// The track's matrices in the equation B q̈ + C q̇ + K q = f (model.md section 2):
-/// B = m M, C = c M + mu EI Kb, K = EI Kb + k M.
+/// B = m M (+ rhoI R on the Timoshenko rail), C = c M + mu EI Kb, K = EI Kb + k M.
 #[derive(Clone, Debug)]
 pub struct TrackMatrices {
     pub inertia: SymBand,
@@ -280,15 +350,19 @@ pub struct TrackMatrices {
 
 impl TrackMatrices {
     pub fn new(track: &Track, cfg: &TrackConfig) -> Self {
+        let rail_inertia = || match &track.rotary {
+            None => track.mass.scaled(cfg.mass),
+            Some(rotary) => SymBand::combine(cfg.mass, &track.mass, cfg.rail_rotary_inertia, rotary),
+        };
         let (inertia, damping, stiffness) = match track.layout.support {
             Support::Continuous => (
-                track.mass.scaled(cfg.mass),
+                rail_inertia(),
                 SymBand::combine(cfg.c, &track.mass, cfg.mu * cfg.ei, &track.bending),
                 SymBand::combine(cfg.k, &track.mass, cfg.ei, &track.bending),
             ),
             Support::TwoLayer | Support::ThreeLayer => {
                 let mut m = (
-                    track.mass.scaled(cfg.mass),
+                    rail_inertia(),
                     track.bending.scaled(cfg.mu * cfg.ei),
                     track.bending.scaled(cfg.ei),
                 );
