@@ -9,7 +9,7 @@
 mod common;
 
 use common::beam::Beam;
-use common::frequency::{magnitude, peaks, receptance};
+use common::frequency::{cdiv, magnitude, peaks, receptance};
 use common::sim::*;
 use common::{report, report_value};
 use std::f64::consts::PI;

@@ -53,7 +53,7 @@ fn each_integer_parameter_writes_and_reads_its_own_field() {
     // Values each parameter accepts and that differ from every default.
     let value = |name: &str| match name {
         "contact" | "track.ends" | "solver.method" | "wheel.flat.axle" | "track.support" | "track.extent"
-        | "wheel.flat.kind" => 2,
+        | "wheel.flat.kind" | "track.rail" => 2,
         "track.sleeper.elements" => 4,
         "vehicles" | "rail.psd" => 3,
         "track.elements" => 123,
