@@ -7,7 +7,7 @@ use std::time::Instant;
 use traintrack::model::irregularity::{Irregularity, RailConfig, Spectrum};
 use traintrack::model::numerics::banded::SymBand;
 use traintrack::model::numerics::newmark::Newmark;
-use traintrack::model::track::TrackExtent;
+use traintrack::model::track::{Rail, TrackExtent};
 use traintrack::model::{Config, ContactModel, Simulation, SolverKind, SolverSettings, Support, TrackConfig};
 use traintrack::traintrack::variables::TrackSupportCode;
 
@@ -198,6 +198,63 @@ fn discrete_supports(continuous: f64) {
     }
 }
 
+/// A simulation of `cfg` with the train `warmup` seconds in, its first step taken (the solver built).
+fn warmed(cfg: &Config, warmup: f64) -> Simulation {
+    let mut sim = Simulation::new(cfg).expect("valid configuration");
+    sim.step(warmup).expect("warm-up");
+    sim.step(cfg.solver.dt).expect("first step builds the solver");
+    sim
+}
+
+/// Seconds per step of two simulations, timed in alternating blocks so that a busy machine does
+/// not decide their ratio.
+fn interleaved_per_step(a: &mut Simulation, b: &mut Simulation, blocks: usize, steps: usize) -> (f64, f64) {
+    let time = |sim: &mut Simulation| {
+        let dt = sim.config().solver.dt;
+        let start = Instant::now();
+        for _ in 0..steps {
+            sim.step(dt).expect("step");
+        }
+        start.elapsed().as_secs_f64()
+    };
+    let (mut ta, mut tb) = (0.0, 0.0);
+    for _ in 0..blocks {
+        ta += time(a);
+        tb += time(b);
+    }
+    let n = (blocks * steps) as f64;
+    (ta / n, tb / n)
+}
+
+/// A step with the Timoshenko rail (track.rail = 2, model.md 2f: each mesh element split into 4,
+/// so about 4x the rail's DOFs) against the Euler-Bernoulli step of the same case, the default train
+/// and mesh on each support, with the goal: DOF ratio x half-band ratio.
+fn timoshenko_rail() {
+    for support in Support::ALL {
+        let mut eb = Config::default();
+        eb.track.support = support;
+        let timoshenko = Config {
+            track: TrackConfig {
+                rail: Rail::Timoshenko,
+                ..eb.track.clone()
+            },
+            ..eb.clone()
+        };
+        let (mut e, mut t) = (warmed(&eb, 1.0), warmed(&timoshenko, 1.0));
+        let size = |s: &Simulation| (s.system().track.dofs(), s.system().matrices.stiffness.half_band());
+        let ((n0, hb0), (n, hb)) = (size(&e), size(&t));
+        let goal = (n as f64 / n0 as f64) * (hb as f64 / hb0 as f64);
+        let (te, tt) = interleaved_per_step(&mut e, &mut t, 10, 500);
+        println!(
+            "| track.rail = 2 vs 1 step, track.support = {}, the default train (Timoshenko {n} DOFs, half-band {hb}; Euler-Bernoulli {n0}, {hb0}) | {:.2}x ({:.2} us vs {:.2} us; goal <= DOF ratio x band ratio = {goal:.2}x) |",
+            TrackSupportCode::from(support).code(),
+            tt / te,
+            tt * 1e6,
+            te * 1e6
+        );
+    }
+}
+
 /// The endless track (extent 2): a train on its window.
 fn endless(vehicles: usize, speed: f64) -> Config {
     let mut c = Config {
@@ -311,6 +368,11 @@ fn main() {
         window_rows();
         return;
     }
+    // `cargo bench --bench performance -- timoshenko`: the Timoshenko rail's rows alone.
+    if std::env::args().skip(1).any(|a| a == "timoshenko") {
+        timoshenko_rail();
+        return;
+    }
     for contact in [ContactModel::TwoWayHertz, ContactModel::Rigid] {
         let fast = time_per_step(&paper(contact, SolverKind::Fast), 3.0, 20_000);
         let reference = time_per_step(&paper(contact, SolverKind::Reference), 3.0, 200);
@@ -391,6 +453,7 @@ fn main() {
     );
 
     discrete_supports(fast);
+    timoshenko_rail();
 
     no_cliff(fast);
     window_rows();

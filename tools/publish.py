@@ -129,6 +129,9 @@ TARGETS = (
     ("endless track: simulated time / wall time, the default 8-car train in its", ">=", 5.0, "issue 17"),
     ("endless track: simulated time / wall time, the default 8-car train on three layers", ">=", 1.5, "issue 17"),
     ("varying against constant communication steps", "<=", 1.3, "issue 27"),
+    ("track.rail = 2 vs 1 step, track.support = 1", "<=", None, "issue 25"),
+    ("track.rail = 2 vs 1 step, track.support = 2", "<=", None, "issue 25"),
+    ("track.rail = 2 vs 1 step, track.support = 3", "<=", None, "issue 25"),
 )
 
 
@@ -148,7 +151,8 @@ def targets(rows):
     for start, op, goal, source in TARGETS:
         found = [(m, v) for m, v in rows.items() if m.startswith(start)]
         if not found:
-            lines.append(f"| {start} {op} {goal:g} | {source} | not in this table | not measured |")
+            stated = "its row's goal" if goal is None else f"{goal:g}"
+            lines.append(f"| {start} {op} {stated} | {source} | not in this table | not measured |")
             continue
         measurement, value = found[0]
         measured = float(re.match(r"[-+0-9.e]+", value).group())
