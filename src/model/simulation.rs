@@ -752,7 +752,10 @@ fn setup_error(config: &Config, e: SetupError) -> ConfigError {
                 config.track.sleepers.elements_per_bay.to_string(),
             ),
         },
-        SetupError::TrackNotPositiveDefinite { .. } => ("track", "EI, m, k, c, mu, length and elements".to_string()),
+        SetupError::TrackNotPositiveDefinite { .. } => (
+            "track",
+            "EI, m, k, c, mu, rail.kGA, rail.rhoI, length and elements".to_string(),
+        ),
         SetupError::SingularVehicle => ("vehicle", "Mc, Jc, Mt, Jt, Mw, k1, c1, k2, c2, a, b".to_string()),
     };
     ConfigError {
