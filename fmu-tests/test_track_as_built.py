@@ -89,3 +89,34 @@ def test_every_published_figure_exists_and_is_in_the_figure_table():
     for name in names:
         assert (ROOT / "docs" / "figures" / name).is_file(), name
         assert f"| {name[:-4]} |" in table, name
+
+
+def test_the_pinned_pinned_frequencies_are_model_md_s():
+    """The report's pinned-pinned closed forms at model.md's stated points: 1.42 kHz Euler-Bernoulli
+    at 0.6 m (2b), 1.07 kHz Timoshenko at 0.6 m (2f), 1.31 kHz Euler-Bernoulli at 0.625 m; the
+    Timoshenko root is the smaller of the quadratic's, checked by putting it back in."""
+    from study.track_as_built import report
+    p = {"track.EI": 1.2831e7, "track.m": 121.0, "track.rail.kGA": 4.97e8, "track.rail.rhoI": 0.480}
+    at = lambda spacing, t: report.pinned_pinned(dict(p, **{"track.sleeper.spacing": spacing}), t)   # noqa: E731
+    assert at(0.6, False) == pytest.approx(1420.9, abs=0.1)
+    assert at(0.625, False) == pytest.approx(1309.5, abs=0.1)
+    assert at(0.6, True) == pytest.approx(1067.05, abs=0.1)
+    w2, k2, m, ei, kga, rhoi = (2 * math.pi * at(0.6, True)) ** 2, (math.pi / 0.6) ** 2, 121.0, 1.2831e7, 4.97e8, 0.48
+    residual = rhoi * m / kga * w2 ** 2 - (m + (rhoi + m * ei / kga) * k2) * w2 + ei * k2 ** 2
+    assert abs(residual) < 1e-9 * ei * k2 ** 2
+
+
+def test_the_report_compares_the_two_rails_on_every_support_and_speed():
+    """Section 4 of the published report: a passing row per support and passing speed, a joint row per
+    support and joint speed, each with both rails' values."""
+    text = (ROOT / "docs" / "track-as-built-report.md").read_text()
+    section = text.split("## 4. The Timoshenko rail", 1)[1].split("\n## ", 1)[0]
+    rows = [line for line in section.splitlines() if line.startswith("| ") and not line.startswith(("| support", "| ---"))]
+    passing = [r for r in rows if r.count("|") == 6]
+    joints = [r for r in rows if r.count("|") == 7]
+    assert len(passing) == 3 * len(tab.FULL.passing_speeds), passing
+    assert len(joints) == 3 * len(tab.FULL.joint_speeds), joints
+    for r in passing:   # the ratio column is the ratio of the two RMS columns (printed to 1 N and 0.01)
+        eb, t, ratio = (float(c) for c in r.strip("|").split("|")[2:5])
+        assert (t - 0.5) / (eb + 0.5) - 0.005 <= ratio <= (t + 0.5) / (eb - 0.5) + 0.005, r
+    assert "Timoshenko rail" in asbuilt_block()

@@ -205,6 +205,29 @@ fn static_point_load_matches_the_timoshenko_beam_on_a_winkler_foundation() {
     let rate = coarse / fine;
     assert!((3.0..5.0).contains(&rate), "h² convergence: error ratio {rate}");
 
+    // Inside an element the deflection under the load misses the element's own response with its
+    // nodes held, which for a Timoshenko beam is dominated by shear: the clamped-clamped span h under F
+    // at h / 2 deflects by F h / (4 kGA) in shear plus F h³ / (192 EI) in bending. The interpolation
+    // cannot hold the kink F / kGA of w' under the load, so this error is O(h), not Hermite's O(h³):
+    // it is the element passing a moving wheel feels on this rail (docs/track.md). Measured at
+    // 200 x 4 elements: w(50 + h / 2) short of the closed form by 1.03 % of w0, 0.94 of the bubble.
+    let h = c.track.length / (4 * c.track.elements) as f64;
+    let (sim, q) = static_deflection(&c, 50.0 + 0.5 * h, load);
+    let mid = sim.system().track.shape_at(50.0 + 0.5 * h).unwrap().interpolate(&q);
+    let bubble = load * h / (4.0 * c.track.rail_shear) + load * h.powi(3) / (192.0 * ei);
+    let missing = w0 - mid;
+    report_value(
+        "Timoshenko static point load mid-element",
+        "(w0 - w(h / 2)) / w0",
+        missing / w0,
+    );
+    report_value(
+        "Timoshenko static point load mid-element",
+        "(w0 - w(h / 2)) / element bubble",
+        missing / bubble,
+    );
+    assert!((missing / bubble - 1.0).abs() < 0.1, "{missing:e} vs bubble {bubble:e}");
+
     // Shear adds 5.6 % to the Euler-Bernoulli deflection F beta / 2k on this foundation.
     let eb = load * (k / (4.0 * ei)).powf(0.25) / (2.0 * k);
     let shear = w0 / eb - 1.0;

@@ -21,6 +21,8 @@ CONTINUOUS, TWO_LAYER, THREE_LAYER = "continuous", "two layer", "three layer"
 ROUNDED, FRESH = "rounded", "fresh"
 # The endless track (track.extent) and the German high-interference profile (rail.psd).
 ENDLESS, GERMAN_HIGH = "endless", "German high"
+# The rails (track.rail).
+EULER_BERNOULLI, TIMOSHENKO = "Euler-Bernoulli", "Timoshenko"
 XML = "modelDescription.xml"
 
 

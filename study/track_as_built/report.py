@@ -214,6 +214,69 @@ def flat_section(flats, cfg, p):
 
 # ---- the findings block and the files --------------------------------------------------------------
 
+# ---- 4. the Timoshenko rail ---------------------------------------------------------------------
+
+def pinned_pinned(p, timoshenko):
+    """The pinned-pinned frequency of the rail at the sleeper spacing, Hz: the simply supported span's
+    first mode (model.md 2b; 2f for the Timoshenko rail, the smaller root of its quadratic in w^2)."""
+    ei, m, spacing = p["track.EI"], p["track.m"], p["track.sleeper.spacing"]
+    k2 = (math.pi / spacing) ** 2
+    if not timoshenko:
+        return math.sqrt(ei / m) * k2 / (2 * math.pi)
+    kga, rhoi = p["track.rail.kGA"], p["track.rail.rhoI"]
+    a, b, c = rhoi * m / kga, -(m + (rhoi + m * ei / kga) * k2), ei * k2 * k2
+    return math.sqrt((-b - math.sqrt(b * b - 4 * a * c)) / (2 * a)) / (2 * math.pi)
+
+
+def rail_mesh_text(p, cfg):
+    bays = round(p["track.length"] / p["track.sleeper.spacing"])
+    return (f"{cfg.timoshenko_per_bay} elements per bay, each split into 4 ({4 * cfg.timoshenko_per_bay} per bay, "
+            f"{4 * bays * cfg.timoshenko_per_bay} elements); continuous {cfg.timoshenko_continuous_elements} x 4 "
+            f"elements (h = {p['track.length'] / (4 * cfg.timoshenko_continuous_elements):g} m)")
+
+
+def rail_section(rail, cfg, p):
+    out = ["## 4. The Timoshenko rail (track.rail = 2) against the Euler-Bernoulli rail", "",
+           f"Timoshenko rail: kGA = {p['track.rail.kGA']:.3g} N, rhoI = {p['track.rail.rhoI']:.3g} kg m (a UIC60 pair, "
+           f"model.md 2f); mesh: {rail_mesh_text(p, cfg)}, the element length of the Euler-Bernoulli passing runs "
+           "(section 1). The Euler-Bernoulli values are those of sections 1 and 2 (its impacts on their mesh). "
+           f"Pinned-pinned frequency at l_s = {p['track.sleeper.spacing']:g} m: {pinned_pinned(p, False):.0f} Hz "
+           f"Euler-Bernoulli, {pinned_pinned(p, True):.0f} Hz Timoshenko (closed forms; the FMU's receptance peak "
+           "is within 0.2 % of the Timoshenko one, docs/track.md).", "",
+           "**The Timoshenko rows of this table are element passing, a mesh effect, not sleeper passing.** "
+           "Under a load inside an element the interdependent-interpolation element's deflection is short by the "
+           "element's own shear deflection, F h / (4 kGA) at mid-element (about 1 % of the static deflection at "
+           "h = 0.125 m; the interpolation cannot hold the kink of w' under the load), an error O(h) where "
+           "Hermite's is O(h^3) (tests/oracles_timoshenko.rs, docs/track.md). A moving wheel feels it at v / h: "
+           f"{span([r['rms_t'] for r in rail['passing'] if r['support'] == CONTINUOUS], '{:.0f}')} N on the "
+           "continuous track, where sleeper passing is zero. Left open: a wheel that sees the element's own "
+           "flexibility under it (a quasi-static correction in the contact), or a far finer mesh.", "",
+           "| support | speed (m/s) | P RMS per axle, Euler-Bernoulli (N) | P RMS per axle, Timoshenko: element passing (N) | Timoshenko / EB |",
+           "| --- | --- | --- | --- | --- |"]
+    for r in rail["passing"]:
+        mark = ": mesh effect" if r["support"] == CONTINUOUS else ""
+        out.append(f"| {NAMES[r['support']]}{mark} | {r['speed']:g} | {r['rms']:.0f} | {r['rms_t']:.0f} | "
+                   f"{r['rms_t'] / r['rms']:.2f} |")
+    out += ["", f"Dipped joint, {1e3 * cfg.timoshenko_angle:g} mrad (section 2's joint), R per axle:", "",
+            "| support | speed (m/s) | P1 EB (kN) | P1 Timoshenko (kN) | P2 EB (kN) | P2 Timoshenko (kN) |",
+            "| --- | --- | --- | --- | --- | --- |"]
+    for r in rail["joints"]:
+        out.append(f"| {NAMES[r['support']]} | {r['speed']:g} | {kn(r['p1'])} | {kn(r['p1_t'])} | {kn(r['p2'])} | "
+                   f"{kn(r['p2_t'])} |")
+    return out + [""]
+
+
+def rail_finding(rail, p):
+    return (f"- The Timoshenko rail (model.md 2f; pinned-pinned frequency {pinned_pinned(p, True):.0f} Hz against "
+            f"{pinned_pinned(p, False):.0f} Hz at l_s = {p['track.sleeper.spacing']:g} m): at the 10 mrad joint P1 is "
+            f"{span([r['p1_t'] / r['p1'] for r in rail['joints']])}x and P2 "
+            f"{span([r['p2_t'] / r['p2'] for r in rail['joints']], '{:.3f}')}x the Euler-Bernoulli rail's (all "
+            "supports and joint speeds). Its smooth-run P RMS ("
+            f"{span([r['rms_t'] for r in rail['passing']], '{:.0f}')} N per axle, the continuous track's included) is "
+            "the element's own passing, a mesh effect of O(h), not sleeper passing: that comparison is left open "
+            "(section 4 of the report).")
+
+
 def findings(results, cfg, p):
     joints, flats = results["joints"], results["flats"]
     mid = sorted(cfg.joint_angles)[len(cfg.joint_angles) // 2]
@@ -233,7 +296,7 @@ def findings(results, cfg, p):
     out += jenkins_verdicts(joints)
     out += ["- The three-layer track is no single mass near P2 (its ballast resonates there): the FMU's P2 is "
             "above the single-mass estimate (table), whatever the damping."]
-    out += ["", flat_finding(flats, cfg), ""]
+    out += ["", flat_finding(flats, cfg), rail_finding(results["rail"], p), ""]
     return out
 
 
@@ -256,6 +319,7 @@ def write(out_dir, p, cfg, results):
     lines += passing_section(results["passing"], cfg, p)
     lines += joint_section(results["joints"], cfg, p)
     lines += flat_section(results["flats"], cfg, p)
+    lines += rail_section(results["rail"], cfg, p)
     names = figures.draw(out_dir, p, cfg, results)
     lines += ["## Figures", ""] + [f"![{n[:-4]}]({n})" for n in names] + [""]
     lines += ["## Not done here (left)", "",

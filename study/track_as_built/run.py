@@ -10,6 +10,9 @@ tracks (track.support 1, 2, 3; docs/track.md), through the TrainTrack FMU.
    P1 stays): P1 and P2 against a damped single-mass model of each track (study/track_as_built/fe.py) and
    Jenkins' formula; one more track set to the British Rail data behind Jenkins' formula.
 3. A 50 mm wheel flat with the nonlinear law, rounded (l^2 / (16 R)) and fresh (l^2 / (8 R)).
+4. The Timoshenko rail (track.rail = 2, model.md 2f) against the Euler-Bernoulli rail of 1 and 2: sleeper
+   passing and P1, P2 at the 10 mrad joint on every support, on the element length of the Euler-Bernoulli
+   runs' finest mesh.
 
 Forces: the FMU's R and P are per axle (both wheels); per wheel is half (the literature's and the
 detectors' unit). Runs go to `--jobs` worker processes (default 2); each run is independent and the
@@ -32,7 +35,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import numpy as np
 from fmpy import extract, read_model_description, simulate_fmu
 
-from study.core.fmu import CONTINUOUS, FRESH, NONLINEAR, ROUNDED, THREE_LAYER, TWO_LAYER, Model, code_of
+from study.core.fmu import CONTINUOUS, FRESH, NONLINEAR, ROUNDED, THREE_LAYER, TIMOSHENKO, TWO_LAYER, Model, code_of
 from study.core.progress import Heartbeat
 from study.track_as_built import fe, report
 
@@ -68,6 +71,12 @@ class Config:
     passing_per_bay: int = 8
     passing_continuous_elements: int = 800
     kinds: tuple = (ROUNDED, FRESH)   # wheel.flat.kind
+    # The Timoshenko rail's runs: its default mesh (track.sleeper.elements = 2, each element split into
+    # 4: 8 per bay) is the Euler-Bernoulli passing runs' element length; on the continuous track the
+    # passing runs' 800 elements are 200 split into 4. Its joint: the middle angle.
+    timoshenko_per_bay: int = 2
+    timoshenko_continuous_elements: int = 200
+    timoshenko_angle: float = 0.01
     codes: dict = field(default_factory=dict)
 
     def with_codes(self, model):
@@ -75,7 +84,13 @@ class Config:
             model.code("track.support", support)
         for kind in self.kinds:
             model.code("wheel.flat.kind", kind)
+        model.code("track.rail", TIMOSHENKO)
         return replace(self, codes=model.codes)
+
+    def timoshenko(self):
+        """The parameters of a Timoshenko-rail run: the rail and its mesh."""
+        return {"track.rail": self.code("track.rail", TIMOSHENKO), "track.sleeper.elements": self.timoshenko_per_bay,
+                "track.elements": self.timoshenko_continuous_elements}
 
     def code(self, variable, name):
         return code_of(self.codes, variable, name)
@@ -274,6 +289,36 @@ def wheel_flats(cases, results, cfg):
     return rows
 
 
+# ---- 4. the Timoshenko rail ------------------------------------------------------------------------
+
+def timoshenko_jobs(p, cfg, tracks):
+    """The Timoshenko rail's passing runs (the passing cases' jobs on its rail and mesh), then its joint
+    runs (the joint jobs at the middle angle, likewise)."""
+    rail = cfg.timoshenko()
+    passing = [(dict(job[0], **rail),) + job[1:] for _, job in passing_cases(p, cfg)]
+    joints = []
+    for s in SUPPORTS:
+        for v in cfg.joint_speeds:
+            job = joint_job(p, cfg, tracks[s], cfg.timoshenko_angle, v)
+            joints.append((dict(job[0], **rail),) + job[1:])
+    return passing, joints
+
+
+def rail_comparison(p, cfg, results, passing, joints):
+    """Euler-Bernoulli against Timoshenko: passing RMS per (support, speed), P1 and P2 per (support, speed)."""
+    rms = [passing_rms(r, cfg) for r in passing]
+    rows = [dict(eb, rms_t=t) for eb, t in zip(results["passing"], rms)]
+    joint_rows = []
+    timoshenko = iter(joints)
+    for s in SUPPORTS:
+        for v in cfg.joint_speeds:
+            eb = next(r for r in results["joints"]["rows"]
+                      if (r["track"], r["angle"], r["speed"]) == (s, cfg.timoshenko_angle, v))
+            p1, p2 = peaks(next(timoshenko), cfg, v)
+            joint_rows.append({"support": s, "speed": v, "p1": eb["p1"], "p2": eb["p2"], "p1_t": p1, "p2_t": p2})
+    return {"passing": rows, "joints": joint_rows}
+
+
 def run_all(runner, p, cfg):
     """Every run: those that need no fit are queued first, so the workers run them while this
     process fits the single masses (the joint runs' stop times need their f2)."""
@@ -285,12 +330,15 @@ def run_all(runner, p, cfg):
                    start="[track as built] fitting the single-mass model of each track while the runs go on"):
         tracks = joint_tracks(p, cfg, p["vehicle.Mw"])
     joints = runner.submit([joint_job(p, cfg, tracks[t], a, v) for t, a, v in joint_cases(cfg)])
+    rail_passing, rail_joints = (runner.submit(jobs) for jobs in timoshenko_jobs(p, cfg, tracks))
     results = {"passing": sleeper_passing(passing, runner.collect("sleeper passing", queued[0]), p, cfg),
                "flats": wheel_flats(flats, runner.collect("wheel flats", queued[1]), cfg)}
     joint_results = runner.collect("dipped joints", joints)
     with Heartbeat("[track as built] P2 predictions", unit=None,
                    start="[track as built] the single mass's and Jenkins' P2 at each joint"):
         results["joints"] = dipped_joints(p, cfg, tracks, joint_results)
+    results["rail"] = rail_comparison(p, cfg, results, runner.collect("Timoshenko rail, sleeper passing", rail_passing),
+                                      runner.collect("Timoshenko rail, dipped joints", rail_joints))
     return results
 
 
