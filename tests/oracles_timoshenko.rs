@@ -235,9 +235,9 @@ fn static_point_load_matches_the_timoshenko_beam_on_a_winkler_foundation() {
     assert!((shear - 0.0558).abs() < 1e-3, "{shear}");
 }
 
-/// Every law on every support, fast against reference, with the Timoshenko rail (the crossing of
-/// tests/oracles_supports.rs: two vehicles leaving and entering a 40 m section over a dip, with a
-/// flat on axle 2), and the endless window on a discrete support.
+/// Every law on every support, fast against reference, with the Timoshenko rail (after the crossing
+/// of tests/oracles_supports.rs: two vehicles on a 40 m section over a dip, with a flat on axle 2,
+/// the front axles leaving it at 0.19 s of the 0.2 s), and the endless window on a discrete support.
 #[test]
 fn fast_equals_reference_on_every_support_and_law() {
     let steps = 2000;
