@@ -1,7 +1,9 @@
 //! The rail under a moving wheel (model.md section 4): the one place where the track's motion is
 //! read at an axle that travels with the train.
 //!
-//! A wheel at s(t) with ds/dt = v and dv/dt = a sees W(t) = N(s)ᵀ q(t), so
+//! A wheel at s(t) with ds/dt = v and dv/dt = a sees W(t) = N(s)ᵀ q(t), with N the rail element's
+//! own deflection interpolation (the Hermite cubics, or the Timoshenko element's N_w: track::beam's
+//! [`Shape`]), so
 //!   W_t  = N q̇ + v N' q,
 //!   W_tt = N q̈ + 2 v N' q̇ + v² N'' q + a N' q.
 //! The map is linear in (q, q̇, q̈), so it gives the rail's motion from a full state, from the
