@@ -12,7 +12,7 @@ use super::inputs::Inputs;
 use super::irregularity::ProfilePoints;
 use super::response::{self, BodyResponse, SleeperResponse, TrackPoint, VehicleResponse, WheelsetResponse};
 use super::solver::{SetupError, StepFailure, Steppers};
-use super::state::{Bounded, Clock, ContactMisfit, OutOfBounds, State};
+use super::state::{Bounded, Clock, ContactMisfit, OutOfBounds, State, Unsettled};
 use super::system::System;
 use super::track::Support;
 use super::validation::{number, ConfigError};
@@ -360,12 +360,10 @@ impl Simulation {
             Err(StepFailure::NotConverged { .. }) => self.substeps(h, time)?,
             other => other.map_err(|e| self.failure(time, e))?,
         }
-        if !self.state.is_finite() {
-            return Err(StepError::NonFinite { time });
-        }
-        match self.state.beyond_bounds(&self.system, h) {
-            Some(out) => Err(self.diverged(time, out)),
-            None => Ok(()),
+        match self.state.settle(&self.system, h) {
+            Ok(()) => Ok(()),
+            Err(Unsettled::NonFinite) => Err(StepError::NonFinite { time }),
+            Err(Unsettled::Beyond(out)) => Err(self.diverged(time, out)),
         }
     }
 
@@ -375,6 +373,7 @@ impl Simulation {
         let n = self.system.config.solver.retry_substeps;
         for _ in 0..n {
             self.solve_step(h / n as f64).map_err(|e| self.failure(time, e))?;
+            self.state.flush_tiny(self.system.config.solver.flush_below);
         }
         Ok(())
     }
@@ -416,7 +415,6 @@ impl Simulation {
         let in_use = sys.refinement.step(state.refinement);
         self.steppers.advance(sys, h, in_use, &mut self.contacts, state)?;
         state.motion = motion;
-        state.flush_tiny(sys.config.solver.flush_below);
         for (flag, contact) in state.in_contact.iter_mut().zip(&self.contacts.axles) {
             *flag = contact.in_contact;
         }

@@ -207,6 +207,53 @@ impl State {
     }
 
     /// Sets every value below `tiny` in magnitude to zero (see `SolverSettings::flush_below`).
+    /// The end of an internal step of h: values below the solver's `flush_below` flushed to zero
+    /// ([`Self::flush_tiny`]), then the state checked finite ([`Self::is_finite`]) and within its
+    /// bounds ([`Self::beyond_bounds`]), with the same verdicts; the track's vectors (nearly all of
+    /// the state) in one pass, each DOF flushed and checked while it is loaded.
+    pub fn settle(&mut self, sys: &System, h: f64) -> Result<(), Unsettled> {
+        let tiny = sys.config.solver.flush_below;
+        let track = settle_track(
+            [&mut self.q, &mut self.qd, &mut self.qdd],
+            &sys.dof_bounds.track,
+            tiny,
+            h,
+        );
+        for v in [&mut self.x, &mut self.xd, &mut self.xdd, &mut self.p] {
+            flush(v, tiny);
+        }
+        let m = &self.motion;
+        let scalars = [
+            self.clock.origin,
+            m.x_front,
+            m.x_carry,
+            m.speed,
+            m.acceleration,
+            self.inputs.train_acceleration,
+        ];
+        let finite = scalars.iter().all(|x| x.is_finite())
+            && self.inputs.actuator.iter().flatten().all(|x| x.is_finite())
+            && track.sums_finite
+            && [&self.x, &self.xd, &self.xdd, &self.p].iter().all(|v| sum_is_finite(v));
+        if !finite {
+            return Err(Unsettled::NonFinite);
+        }
+        if !track.beyond {
+            let b = &sys.dof_bounds;
+            let vehicles = b.vehicles.iter().copied();
+            let force = std::iter::repeat(sys.bounds.force);
+            let within = worst_beyond(&self.x, vehicles.clone(), 1.0).is_none()
+                && worst_beyond(&self.p, force, 1.0).is_none()
+                && worst_beyond(&self.xd, vehicles, h).is_none();
+            if within {
+                return Ok(());
+            }
+        }
+        // Something is beyond: the full scan finds the worst, as the separate check would.
+        self.beyond_bounds(sys, h)
+            .map_or(Ok(()), |out| Err(Unsettled::Beyond(out)))
+    }
+
     pub fn flush_tiny(&mut self, tiny: f64) {
         for v in [
             &mut self.q,
@@ -217,10 +264,7 @@ impl State {
             &mut self.xdd,
             &mut self.p,
         ] {
-            for x in v.iter_mut() {
-                // A select, not a branch: the loop vectorizes.
-                *x = if x.abs() < tiny { 0.0 } else { *x };
-            }
+            flush(v, tiny);
         }
     }
 
@@ -334,6 +378,71 @@ fn worst_beyond(v: &[f64], bounds: impl Iterator<Item = f64> + Clone, scale: f64
         .max_by(|a, b| (a.1 / a.2).total_cmp(&(b.1 / b.2)))
 }
 
+/// Why [`State::settle`] refused a step's end.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Unsettled {
+    NonFinite,
+    Beyond(OutOfBounds),
+}
+
+fn flush(v: &mut [f64], tiny: f64) {
+    for x in v.iter_mut() {
+        *x = flushed(*x, tiny);
+    }
+}
+
+/// A select, not a branch: the loops vectorize.
+#[inline(always)]
+fn flushed(x: f64, tiny: f64) -> f64 {
+    if x.abs() < tiny {
+        0.0
+    } else {
+        x
+    }
+}
+
+/// What one pass over the track's (q, q̇, q̈) found: whether each vector's sum (as
+/// [`sum_is_finite`] sums it) is finite, and whether any deflection or velocity is beyond its
+/// bound as [`worst_beyond`] compares them (a NaN counts as beyond).
+struct TrackCheck {
+    sums_finite: bool,
+    beyond: bool,
+}
+
+/// The track's vectors flushed, summed and compared with their per-DOF bounds in one pass.
+fn settle_track([q, qd, qdd]: [&mut [f64]; 3], bound: &[f64], tiny: f64, h: f64) -> TrackCheck {
+    let n = bound.len();
+    let (q, qd, qdd) = (&mut q[..n], &mut qd[..n], &mut qdd[..n]);
+    let mut beyond = false;
+    let mut settle = |i: usize| {
+        let values = [q[i], qd[i], qdd[i]].map(|x| flushed(x, tiny));
+        [q[i], qd[i], qdd[i]] = values;
+        let [w, v, _] = values;
+        beyond |= (w.abs() > bound[i]) | w.is_nan() | (v.abs() * h > bound[i]) | v.is_nan();
+        values
+    };
+    let whole = n - n % 4;
+    let mut sums = [[0.0; 4]; 3];
+    for first in (0..whole).step_by(4) {
+        for k in 0..4 {
+            for (sum, x) in sums.iter_mut().zip(settle(first + k)) {
+                sum[k] += x;
+            }
+        }
+    }
+    let mut tails = [0.0; 3];
+    for i in whole..n {
+        for (tail, x) in tails.iter_mut().zip(settle(i)) {
+            *tail += x;
+        }
+    }
+    let sums_finite = sums
+        .iter()
+        .zip(tails)
+        .all(|(acc, tail)| (acc[0] + acc[1] + acc[2] + acc[3] + tail).is_finite());
+    TrackCheck { sums_finite, beyond }
+}
+
 /// Four running sums, so that the additions do not wait on each other.
 fn sum_is_finite(v: &[f64]) -> bool {
     let mut acc = [0.0; 4];
@@ -381,6 +490,75 @@ mod tests {
         );
         assert!(back.motion.speed.is_nan() && back.x[0] == f64::NEG_INFINITY && back.clock == s.clock);
         assert!(!back.is_finite());
+    }
+
+    /// The three separate passes [`State::settle`] replaces: flush, finiteness, bounds.
+    fn settled_by_three_passes(state: &mut State, sys: &System, h: f64) -> Result<(), Unsettled> {
+        state.flush_tiny(sys.config.solver.flush_below);
+        if !state.is_finite() {
+            return Err(Unsettled::NonFinite);
+        }
+        state
+            .beyond_bounds(sys, h)
+            .map_or(Ok(()), |out| Err(Unsettled::Beyond(out)))
+    }
+
+    #[test]
+    fn one_settling_pass_gives_the_three_passes_verdicts_and_state() {
+        use crate::model::config::Config;
+        use crate::model::contact::ContactSet;
+        let sys = System::new(&Config::default()).unwrap();
+        let mut contacts = ContactSet::new(sys.law, sys.train.axles(), sys.train.axle_load);
+        let start = State::at_start(&sys, &mut contacts, &Inputs::zero());
+        let (n, h) = (start.q.len(), 1e-4);
+        assert!(n % 4 != 0, "{n} DOFs: the last ones are a tail");
+        let bound = |i: usize| sys.dof_bounds.track[i];
+        type Perturbation<'a> = Box<dyn Fn(&mut State) + 'a>;
+        let cases: Vec<(&str, Perturbation)> = vec![
+            ("as it starts", Box::new(|_| {})),
+            (
+                "tiny values, flushed",
+                Box::new(move |s| (s.q[5], s.qd[n - 1], s.x[2]) = (1e-160, -1e-170, 1e-155)),
+            ),
+            ("a NaN deflection", Box::new(|s| s.q[7] = f64::NAN)),
+            ("a NaN velocity in the tail", Box::new(move |s| s.qd[n - 1] = f64::NAN)),
+            ("an infinite acceleration", Box::new(|s| s.qdd[3] = f64::INFINITY)),
+            (
+                "finite values whose sum overflows",
+                Box::new(|s| (s.qdd[4], s.qdd[8]) = (1e308, 1e308)),
+            ),
+            (
+                "a deflection beyond its bound",
+                Box::new(move |s| s.q[9] = -1.5 * bound(9)),
+            ),
+            (
+                "two, the worst reported",
+                Box::new(move |s| (s.q[9], s.q[n - 2]) = (1.5 * bound(9), 3.0 * bound(n - 2))),
+            ),
+            (
+                "a rail velocity beyond the bound over h",
+                Box::new(move |s| s.qd[10] = 2.0 * bound(10) / h),
+            ),
+            (
+                "a velocity within it",
+                Box::new(move |s| s.qd[10] = 0.5 * bound(10) / h),
+            ),
+            ("a vehicle beyond", Box::new(|s| s.x[1] = 1e3)),
+            ("a contact force beyond", Box::new(|s| s.p[0] = 1e12)),
+        ];
+        for (name, perturb) in &cases {
+            let (mut once, mut thrice) = (start.clone(), start.clone());
+            perturb(&mut once);
+            perturb(&mut thrice);
+            let verdict = once.settle(&sys, h);
+            assert_eq!(verdict, settled_by_three_passes(&mut thrice, &sys, h), "{name}");
+            let bits = |s: &State| {
+                [&s.q, &s.qd, &s.qdd, &s.x, &s.p].map(|v| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>())
+            };
+            assert_eq!(bits(&once), bits(&thrice), "{name}");
+            let expect_ok = matches!(*name, "as it starts" | "tiny values, flushed" | "a velocity within it");
+            assert_eq!(verdict.is_ok(), expect_ok, "{name}: {verdict:?}");
+        }
     }
 
     #[test]
