@@ -90,6 +90,11 @@ impl State {
     /// No NaN or infinity anywhere (finite values whose sum overflows are far outside any
     /// physical state, and count as non-finite too).
     pub fn is_finite(&self) -> bool {
+        self.all_but_track_finite() && [&self.q, &self.qd, &self.qdd].iter().all(|v| sum_is_finite(v))
+    }
+
+    /// [`Self::is_finite`] but for the track's vectors.
+    fn all_but_track_finite(&self) -> bool {
         let m = &self.motion;
         let scalars = [
             self.clock.origin,
@@ -101,9 +106,7 @@ impl State {
         ];
         scalars.iter().all(|x| x.is_finite())
             && self.inputs.actuator.iter().flatten().all(|x| x.is_finite())
-            && [&self.q, &self.qd, &self.qdd, &self.x, &self.xd, &self.xdd, &self.p]
-                .iter()
-                .all(|v| sum_is_finite(v))
+            && [&self.x, &self.xd, &self.xdd, &self.p].iter().all(|v| sum_is_finite(v))
     }
 
     /// The invariants the laws keep, which a crafted state may break: the clock within reach, the
@@ -206,54 +209,30 @@ impl State {
         misfit
     }
 
-    /// Sets every value below `tiny` in magnitude to zero (see `SolverSettings::flush_below`).
     /// The end of an internal step of h: values below the solver's `flush_below` flushed to zero
     /// ([`Self::flush_tiny`]), then the state checked finite ([`Self::is_finite`]) and within its
-    /// bounds ([`Self::beyond_bounds`]), with the same verdicts; the track's vectors (nearly all of
-    /// the state) in one pass, each DOF flushed and checked while it is loaded.
+    /// bounds ([`Self::beyond_bounds`]), with their verdicts. The track's vectors (nearly all of the
+    /// state) are flushed and screened in one pass: a deflection and velocity within their
+    /// (finite) bounds are finite, and so is their sum, so a step that passes the screen (every
+    /// step but a failing one) needs no second look; one that does not gets the full checks.
     pub fn settle(&mut self, sys: &System, h: f64) -> Result<(), Unsettled> {
         let tiny = sys.config.solver.flush_below;
-        let track = settle_track(
-            [&mut self.q, &mut self.qd, &mut self.qdd],
-            &sys.dof_bounds.track,
-            tiny,
-            h,
-        );
+        let track = [&mut self.q, &mut self.qd, &mut self.qdd];
+        let screened = settle_track(track, &sys.dof_bounds.track, tiny, h);
         for v in [&mut self.x, &mut self.xd, &mut self.xdd, &mut self.p] {
             flush(v, tiny);
         }
-        let m = &self.motion;
-        let scalars = [
-            self.clock.origin,
-            m.x_front,
-            m.x_carry,
-            m.speed,
-            m.acceleration,
-            self.inputs.train_acceleration,
-        ];
-        let finite = scalars.iter().all(|x| x.is_finite())
-            && self.inputs.actuator.iter().flatten().all(|x| x.is_finite())
-            && track.sums_finite
-            && [&self.x, &self.xd, &self.xdd, &self.p].iter().all(|v| sum_is_finite(v));
-        if !finite {
+        if screened && self.all_but_track_finite() && self.vehicles_within(sys, h) {
+            return Ok(());
+        }
+        if !self.is_finite() {
             return Err(Unsettled::NonFinite);
         }
-        if !track.beyond {
-            let b = &sys.dof_bounds;
-            let vehicles = b.vehicles.iter().copied();
-            let force = std::iter::repeat(sys.bounds.force);
-            let within = worst_beyond(&self.x, vehicles.clone(), 1.0).is_none()
-                && worst_beyond(&self.p, force, 1.0).is_none()
-                && worst_beyond(&self.xd, vehicles, h).is_none();
-            if within {
-                return Ok(());
-            }
-        }
-        // Something is beyond: the full scan finds the worst, as the separate check would.
         self.beyond_bounds(sys, h)
             .map_or(Ok(()), |out| Err(Unsettled::Beyond(out)))
     }
 
+    /// Sets every value below `tiny` in magnitude to zero (see `SolverSettings::flush_below`).
     pub fn flush_tiny(&mut self, tiny: f64) {
         for v in [
             &mut self.q,
@@ -288,6 +267,14 @@ impl State {
             .or_else(|| worst_beyond(&self.p, std::iter::repeat(sys.bounds.force), 1.0).map(at(Bounded::ContactForce)))
             .or_else(|| worst_beyond(&self.qd, track, h).map(at(Bounded::RailVelocity)))
             .or_else(|| worst_beyond(&self.xd, vehicles, h).map(at(Bounded::VehicleVelocity)))
+    }
+
+    /// [`Self::beyond_bounds`] finds nothing beyond among the vehicles' DOFs and contact forces.
+    fn vehicles_within(&self, sys: &System, h: f64) -> bool {
+        let vehicles = sys.dof_bounds.vehicles.iter().copied();
+        worst_beyond(&self.x, vehicles.clone(), 1.0).is_none()
+            && worst_beyond(&self.p, std::iter::repeat(sys.bounds.force), 1.0).is_none()
+            && worst_beyond(&self.xd, vehicles, h).is_none()
     }
 
     /// Copies `other` into this state without allocating (both fit the same system).
@@ -401,46 +388,42 @@ fn flushed(x: f64, tiny: f64) -> f64 {
     }
 }
 
-/// What one pass over the track's (q, q̇, q̈) found: whether each vector's sum (as
-/// [`sum_is_finite`] sums it) is finite, and whether any deflection or velocity is beyond its
-/// bound as [`worst_beyond`] compares them (a NaN counts as beyond).
-struct TrackCheck {
-    sums_finite: bool,
-    beyond: bool,
-}
-
-/// The track's vectors flushed, summed and compared with their per-DOF bounds in one pass.
-fn settle_track([q, qd, qdd]: [&mut [f64]; 3], bound: &[f64], tiny: f64, h: f64) -> TrackCheck {
+/// The track's vectors flushed and screened in one pass (four DOFs at a time, in straight-line
+/// code that vectorizes): true when every deflection and every velocity times h is within its
+/// DOF's bound (a NaN is not) and the velocities and accelerations sum as [`sum_is_finite`] sums
+/// them to finite numbers (the deflections' sum is at most the DOFs times their bound).
+fn settle_track([q, qd, qdd]: [&mut Vec<f64>; 3], bound: &[f64], tiny: f64, h: f64) -> bool {
     let n = bound.len();
-    let (q, qd, qdd) = (&mut q[..n], &mut qd[..n], &mut qdd[..n]);
-    let mut beyond = false;
-    let mut settle = |i: usize| {
-        let values = [q[i], qd[i], qdd[i]].map(|x| flushed(x, tiny));
-        [q[i], qd[i], qdd[i]] = values;
-        let [w, v, _] = values;
-        beyond |= (w.abs() > bound[i]) | w.is_nan() | (v.abs() * h > bound[i]) | v.is_nan();
-        values
-    };
     let whole = n - n % 4;
-    let mut sums = [[0.0; 4]; 3];
-    for first in (0..whole).step_by(4) {
-        for k in 0..4 {
-            for (sum, x) in sums.iter_mut().zip(settle(first + k)) {
-                sum[k] += x;
+    let (mut sums, mut outside) = ([[0.0; 4]; 2], [false; 4]);
+    let rows = q[..whole]
+        .chunks_exact_mut(4)
+        .zip(qd[..whole].chunks_exact_mut(4))
+        .zip(qdd[..whole].chunks_exact_mut(4))
+        .zip(bound.chunks_exact(4));
+    for (((w, v), a), limit) in rows {
+        for x in [&mut *w, &mut *v, &mut *a] {
+            for xk in x.iter_mut() {
+                *xk = flushed(*xk, tiny);
             }
         }
-    }
-    let mut tails = [0.0; 3];
-    for i in whole..n {
-        for (tail, x) in tails.iter_mut().zip(settle(i)) {
-            *tail += x;
+        for k in 0..4 {
+            outside[k] |= !((w[k].abs() <= limit[k]) & (v[k].abs() * h <= limit[k]));
+            sums[0][k] += v[k];
+            sums[1][k] += a[k];
         }
     }
-    let sums_finite = sums
-        .iter()
-        .zip(tails)
-        .all(|(acc, tail)| (acc[0] + acc[1] + acc[2] + acc[3] + tail).is_finite());
-    TrackCheck { sums_finite, beyond }
+    let mut within = !outside.contains(&true);
+    for i in whole..n {
+        (q[i], qd[i], qdd[i]) = (flushed(q[i], tiny), flushed(qd[i], tiny), flushed(qdd[i], tiny));
+        within &= (q[i].abs() <= bound[i]) & (qd[i].abs() * h <= bound[i]);
+    }
+    let tails: [f64; 2] = [qd[whole..n].iter().sum(), qdd[whole..n].iter().sum()];
+    within
+        && sums
+            .iter()
+            .zip(tails)
+            .all(|(acc, tail)| (acc[0] + acc[1] + acc[2] + acc[3] + tail).is_finite())
 }
 
 /// Four running sums, so that the additions do not wait on each other.
