@@ -472,13 +472,10 @@ fn value_flexibility(inverse: &InverseBand, span: usize, l: &Shape, k: &Shape) -
     if l.first_dof.abs_diff(k.first_dof) > inverse.width() + span {
         return 0.0;
     }
+    let zn = inverse_times_shape(inverse, l, k);
     let mut f = 0.0;
-    for a in 0..4 {
-        let mut zn = 0.0;
-        for b in 0..4 {
-            zn += inverse.get(l.dof(a), k.dof(b)) * k.n[b];
-        }
-        f += l.n[a] * zn;
+    for (na, za) in l.n.iter().zip(zn) {
+        f += na * za;
     }
     f
 }
@@ -489,17 +486,31 @@ fn flexibility(inverse: &InverseBand, span: usize, l: &Shape, k: &Shape) -> [f64
     if l.first_dof.abs_diff(k.first_dof) > inverse.width() + span {
         return [0.0; 3];
     }
+    let zn = inverse_times_shape(inverse, l, k);
     let mut f = [0.0; 3];
-    for a in 0..4 {
-        let mut zn = 0.0;
-        for b in 0..4 {
-            zn += inverse.get(l.dof(a), k.dof(b)) * k.n[b];
-        }
-        f[0] += l.n[a] * zn;
-        f[1] += l.dn[a] * zn;
-        f[2] += l.ddn[a] * zn;
+    for (a, za) in zn.into_iter().enumerate() {
+        f[0] += l.n[a] * za;
+        f[1] += l.dn[a] * za;
+        f[2] += l.ddn[a] * za;
     }
     f
+}
+
+/// (A⁻¹ N_kᵀ) at element l's DOFs: Σ_b A⁻¹[l.dof(a)][k.dof(b)] N_k[b], summed over b in order,
+/// each a's entries read from one stored row. An entry beyond the band is zero and is skipped:
+/// adding the zero would change no sum (the sums start at +0, so none is ever -0).
+#[inline(always)]
+fn inverse_times_shape(inverse: &InverseBand, l: &Shape, k: &Shape) -> [f64; 4] {
+    std::array::from_fn(|a| {
+        let (first, row) = inverse.column(l.dof(a));
+        let mut zn = 0.0;
+        for b in 0..4 {
+            if let Some(z) = k.dof(b).checked_sub(first).and_then(|j| row.get(j)) {
+                zn += z * k.n[b];
+            }
+        }
+        zn
+    })
 }
 
 /// Distance (in DOFs) beyond which every column of A⁻¹ has decayed below `tolerance` of its
