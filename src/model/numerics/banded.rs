@@ -4,6 +4,9 @@
 
 use serde::{Deserialize, Serialize};
 
+mod chunked;
+use chunked::Chunks;
+
 /// Half-bandwidth of the Hermite beam: DOF i couples with DOFs i-3..=i+3.
 pub const HALF_BAND: usize = 3;
 
@@ -369,6 +372,8 @@ pub struct BandLdlt {
     /// `below[i * (hb + 1) + m] = L[i + m][i]`: the same entries by column, for the backward pass.
     below: Vec<f64>,
     inv_diag: Vec<f64>,
+    /// The beam's rows split for interleaved recurrences ([`Self::interleaved`]); none: one chain.
+    chunks: Option<Chunks>,
 }
 
 /// The factorization met a pivot that is not positive: the matrix is not positive definite.
@@ -414,7 +419,18 @@ impl BandLdlt {
             lower,
             below,
             inv_diag: diag.iter().map(|d| 1.0 / d).collect(),
+            chunks: None,
         })
+    }
+
+    /// The same factor, solving the beam's half-band by interleaved chunks that start `warm` rows
+    /// early (at least the width over which the inverse decays below a rounding; see `chunked`),
+    /// where the rows are many enough. Other half-bands keep the one chain.
+    pub fn interleaved(mut self, warm: usize) -> Self {
+        if self.half_band == HALF_BAND {
+            self.chunks = Chunks::new(self.dim(), warm);
+        }
+        self
     }
 
     pub fn dim(&self) -> usize {
@@ -432,11 +448,12 @@ impl BandLdlt {
         if n <= self.half_band {
             self.solve_small(x);
         } else {
-            match self.half_band {
-                HALF_BAND => self.solve_beam(x),
-                4 => self.solve_carried::<4>(x),
-                5 => self.solve_carried::<5>(x),
-                6 => self.solve_carried::<6>(x),
+            match (self.half_band, self.chunks) {
+                (HALF_BAND, Some(chunks)) => self.solve_beam_chunked(chunks, x),
+                (HALF_BAND, None) => self.solve_beam(x),
+                (4, _) => self.solve_carried::<4>(x),
+                (5, _) => self.solve_carried::<5>(x),
+                (6, _) => self.solve_carried::<6>(x),
                 _ => self.solve_any(x),
             }
         }

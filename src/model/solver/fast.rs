@@ -98,6 +98,8 @@ impl FastStepper {
             });
         }
         let inverse = factor.inverse_band(width);
+        // The chunks' warm-up spans twice the inverse's decay width: their carries' error dies out.
+        let factor = factor.interleaved(2 * width);
         let (n, axles, vehicles) = (sys.track.dofs(), sys.train.axles(), sys.train.vehicles);
         let coupling = sys
             .law
@@ -543,4 +545,56 @@ fn decay_width(factor: &BandLdlt, track: &Track, tolerance: f64) -> usize {
         width = width.max(reach);
     }
     width + 4
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::config::Config;
+    use crate::model::track::TrackExtent;
+
+    /// The stepper's track solve (interleaved chunks on the beam's half-band, each started from a
+    /// zero carry twice the inverse's decay width early) against the one chain of a fresh factor,
+    /// for right-hand sides that fill the track, sit on a chunk boundary, or are one nonzero
+    /// entry: the 8-car window and the paper's section, at dt and a shorter step. They agree to
+    /// a rounding of the peak (the chunk starts' carries have decayed to 1e-34 of it; where the
+    /// one chain carries a tail below a rounding of the peak into a chunk, the chunk may round it
+    /// differently); a chunk started without its warm-up misses its carry by the whole response.
+    #[test]
+    fn the_interleaved_track_solve_gives_the_one_chains_results_to_a_rounding() {
+        let mut window = Config {
+            vehicles: 8,
+            ..Config::default()
+        };
+        window.track.extent = TrackExtent::Endless;
+        for (config, h) in [(window.clone(), 1e-4), (window, 2.5e-5), (Config::default(), 1e-4)] {
+            let sys = System::new(&config).unwrap();
+            let nm = Newmark::new(h);
+            let stepper = FastStepper::new(&sys, nm, &config.solver, usize::MAX).unwrap();
+            let one_chain = BandLdlt::factor(&sys.matrices.effective(&nm, &sys.track.free)).unwrap();
+            let n = one_chain.dim();
+            type Load<'a> = Box<dyn Fn(usize) -> f64 + 'a>;
+            let loads: [Load; 3] = [
+                Box::new(|i| (0.37 * i as f64).sin() + 0.5 * (0.011 * i as f64).cos()),
+                Box::new(move |i| if (n / 4 - 8..n / 4 + 8).contains(&i) { 1e5 } else { 0.0 }),
+                Box::new(move |i| if i == n / 2 { -3.0 } else { 0.0 }),
+            ];
+            for load in &loads {
+                let b: Vec<f64> = (0..n).map(load).collect();
+                let (mut chunked, mut chain) = (b.clone(), b);
+                stepper.factor.solve_in_place(&mut chunked);
+                one_chain.solve_in_place(&mut chain);
+                let peak = chain.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+                let worst = chunked
+                    .iter()
+                    .zip(&chain)
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0, f64::max);
+                assert!(
+                    worst <= 2.0 * f64::EPSILON * peak,
+                    "{n} DOFs, h = {h}: {worst:e} of {peak:e}"
+                );
+            }
+        }
+    }
 }
