@@ -503,16 +503,17 @@ fn flexibility(inverse: &InverseBand, span: usize, l: &Shape, k: &Shape) -> [f64
 /// adding the zero would change no sum (the sums start at +0, so none is ever -0).
 #[inline(always)]
 fn inverse_times_shape(inverse: &InverseBand, l: &Shape, k: &Shape) -> [f64; 4] {
-    std::array::from_fn(|a| {
+    // A loop, not array::from_fn, whose closure is not inlined.
+    let mut zn = [0.0; 4];
+    for (a, za) in zn.iter_mut().enumerate() {
         let (first, row) = inverse.column(l.dof(a));
-        let mut zn = 0.0;
         for b in 0..4 {
             if let Some(z) = k.dof(b).checked_sub(first).and_then(|j| row.get(j)) {
-                zn += z * k.n[b];
+                *za += z * k.n[b];
             }
         }
-        zn
-    })
+    }
+    zn
 }
 
 /// Distance (in DOFs) beyond which every column of A⁻¹ has decayed below `tolerance` of its
