@@ -5,12 +5,12 @@
 //!
 //! A chunk needs the last three unknowns before it (its carry). Instead of waiting for them, it
 //! starts `warm` rows early from a zero carry: the error of a wrong carry is the recurrence's
-//! homogeneous solution, which decays as the track's inverse does, so over the inverse's decay
-//! width (where A⁻¹ has fallen below `solver.inverse_tolerance` of its peak) it falls below half
-//! a rounding of the values it is carried into. From there on each row does the operations of the
-//! one chain, in its order, on the same numbers: the results are the one chain's, bit for bit
-//! (a test checks it on both supports' matrices, and the saved states of `tests/fuzz_seeds.rs`
-//! stay the same).
+//! homogeneous solution, which decays as the track's inverse does, so over twice the inverse's
+//! decay width (where A⁻¹ falls below `solver.inverse_tolerance` of its peak) it falls far below
+//! a rounding of the peak. From there on each row does the operations of the one chain, in its
+//! order: the results are the one chain's to a rounding of the peak (a test checks it on the
+//! window's and the paper's matrices; where the carry's error has fallen below half a rounding of
+//! the values it reaches, they are the one chain's bit for bit).
 
 use super::{BandLdlt, HALF_BAND};
 
