@@ -90,6 +90,11 @@ impl State {
     /// No NaN or infinity anywhere (finite values whose sum overflows are far outside any
     /// physical state, and count as non-finite too).
     pub fn is_finite(&self) -> bool {
+        self.all_but_track_finite() && [&self.q, &self.qd, &self.qdd].iter().all(|v| sum_is_finite(v))
+    }
+
+    /// [`Self::is_finite`] but for the track's vectors.
+    fn all_but_track_finite(&self) -> bool {
         let m = &self.motion;
         let scalars = [
             self.clock.origin,
@@ -101,9 +106,7 @@ impl State {
         ];
         scalars.iter().all(|x| x.is_finite())
             && self.inputs.actuator.iter().flatten().all(|x| x.is_finite())
-            && [&self.q, &self.qd, &self.qdd, &self.x, &self.xd, &self.xdd, &self.p]
-                .iter()
-                .all(|v| sum_is_finite(v))
+            && [&self.x, &self.xd, &self.xdd, &self.p].iter().all(|v| sum_is_finite(v))
     }
 
     /// The invariants the laws keep, which a crafted state may break: the clock within reach, the
@@ -206,6 +209,29 @@ impl State {
         misfit
     }
 
+    /// The end of an internal step of h: values below the solver's `flush_below` flushed to zero
+    /// ([`Self::flush_tiny`]), then the state checked finite ([`Self::is_finite`]) and within its
+    /// bounds ([`Self::beyond_bounds`]), with their verdicts. The track's vectors (nearly all of the
+    /// state) are flushed and screened in one pass: a deflection and velocity within their
+    /// (finite) bounds are finite, and so is their sum, so a step that passes the screen (every
+    /// step but a failing one) needs no second look; one that does not gets the full checks.
+    pub fn settle(&mut self, sys: &System, h: f64) -> Result<(), Unsettled> {
+        let tiny = sys.config.solver.flush_below;
+        let track = [&mut self.q, &mut self.qd, &mut self.qdd];
+        let screened = settle_track(track, &sys.dof_bounds.track, tiny, h);
+        for v in [&mut self.x, &mut self.xd, &mut self.xdd, &mut self.p] {
+            flush(v, tiny);
+        }
+        if screened && self.all_but_track_finite() && self.vehicles_within(sys, h) {
+            return Ok(());
+        }
+        if !self.is_finite() {
+            return Err(Unsettled::NonFinite);
+        }
+        self.beyond_bounds(sys, h)
+            .map_or(Ok(()), |out| Err(Unsettled::Beyond(out)))
+    }
+
     /// Sets every value below `tiny` in magnitude to zero (see `SolverSettings::flush_below`).
     pub fn flush_tiny(&mut self, tiny: f64) {
         for v in [
@@ -217,10 +243,7 @@ impl State {
             &mut self.xdd,
             &mut self.p,
         ] {
-            for x in v.iter_mut() {
-                // A select, not a branch: the loop vectorizes.
-                *x = if x.abs() < tiny { 0.0 } else { *x };
-            }
+            flush(v, tiny);
         }
     }
 
@@ -244,6 +267,14 @@ impl State {
             .or_else(|| worst_beyond(&self.p, std::iter::repeat(sys.bounds.force), 1.0).map(at(Bounded::ContactForce)))
             .or_else(|| worst_beyond(&self.qd, track, h).map(at(Bounded::RailVelocity)))
             .or_else(|| worst_beyond(&self.xd, vehicles, h).map(at(Bounded::VehicleVelocity)))
+    }
+
+    /// [`Self::beyond_bounds`] finds nothing beyond among the vehicles' DOFs and contact forces.
+    fn vehicles_within(&self, sys: &System, h: f64) -> bool {
+        let vehicles = sys.dof_bounds.vehicles.iter().copied();
+        worst_beyond(&self.x, vehicles.clone(), 1.0).is_none()
+            && worst_beyond(&self.p, std::iter::repeat(sys.bounds.force), 1.0).is_none()
+            && worst_beyond(&self.xd, vehicles, h).is_none()
     }
 
     /// Copies `other` into this state without allocating (both fit the same system).
@@ -334,6 +365,67 @@ fn worst_beyond(v: &[f64], bounds: impl Iterator<Item = f64> + Clone, scale: f64
         .max_by(|a, b| (a.1 / a.2).total_cmp(&(b.1 / b.2)))
 }
 
+/// Why [`State::settle`] refused a step's end.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Unsettled {
+    NonFinite,
+    Beyond(OutOfBounds),
+}
+
+fn flush(v: &mut [f64], tiny: f64) {
+    for x in v.iter_mut() {
+        *x = flushed(*x, tiny);
+    }
+}
+
+/// A select, not a branch: the loops vectorize.
+#[inline(always)]
+fn flushed(x: f64, tiny: f64) -> f64 {
+    if x.abs() < tiny {
+        0.0
+    } else {
+        x
+    }
+}
+
+/// The track's vectors flushed and screened in one pass (four DOFs at a time, in straight-line
+/// code that vectorizes): true when every deflection and every velocity times h is within its
+/// DOF's bound (a NaN is not) and the velocities and accelerations sum as [`sum_is_finite`] sums
+/// them to finite numbers (the deflections' sum is at most the DOFs times their bound).
+fn settle_track([q, qd, qdd]: [&mut Vec<f64>; 3], bound: &[f64], tiny: f64, h: f64) -> bool {
+    let n = bound.len();
+    let whole = n - n % 4;
+    let (mut sums, mut outside) = ([[0.0; 4]; 2], [false; 4]);
+    let rows = q[..whole]
+        .chunks_exact_mut(4)
+        .zip(qd[..whole].chunks_exact_mut(4))
+        .zip(qdd[..whole].chunks_exact_mut(4))
+        .zip(bound.chunks_exact(4));
+    for (((w, v), a), limit) in rows {
+        for x in [&mut *w, &mut *v, &mut *a] {
+            for xk in x.iter_mut() {
+                *xk = flushed(*xk, tiny);
+            }
+        }
+        for k in 0..4 {
+            outside[k] |= !((w[k].abs() <= limit[k]) & (v[k].abs() * h <= limit[k]));
+            sums[0][k] += v[k];
+            sums[1][k] += a[k];
+        }
+    }
+    let mut within = !outside.contains(&true);
+    for i in whole..n {
+        (q[i], qd[i], qdd[i]) = (flushed(q[i], tiny), flushed(qd[i], tiny), flushed(qdd[i], tiny));
+        within &= (q[i].abs() <= bound[i]) & (qd[i].abs() * h <= bound[i]);
+    }
+    let tails: [f64; 2] = [qd[whole..n].iter().sum(), qdd[whole..n].iter().sum()];
+    within
+        && sums
+            .iter()
+            .zip(tails)
+            .all(|(acc, tail)| (acc[0] + acc[1] + acc[2] + acc[3] + tail).is_finite())
+}
+
 /// Four running sums, so that the additions do not wait on each other.
 fn sum_is_finite(v: &[f64]) -> bool {
     let mut acc = [0.0; 4];
@@ -381,6 +473,75 @@ mod tests {
         );
         assert!(back.motion.speed.is_nan() && back.x[0] == f64::NEG_INFINITY && back.clock == s.clock);
         assert!(!back.is_finite());
+    }
+
+    /// The three separate passes [`State::settle`] replaces: flush, finiteness, bounds.
+    fn settled_by_three_passes(state: &mut State, sys: &System, h: f64) -> Result<(), Unsettled> {
+        state.flush_tiny(sys.config.solver.flush_below);
+        if !state.is_finite() {
+            return Err(Unsettled::NonFinite);
+        }
+        state
+            .beyond_bounds(sys, h)
+            .map_or(Ok(()), |out| Err(Unsettled::Beyond(out)))
+    }
+
+    #[test]
+    fn one_settling_pass_gives_the_three_passes_verdicts_and_state() {
+        use crate::model::config::Config;
+        use crate::model::contact::ContactSet;
+        let sys = System::new(&Config::default()).unwrap();
+        let mut contacts = ContactSet::new(sys.law, sys.train.axles(), sys.train.axle_load);
+        let start = State::at_start(&sys, &mut contacts, &Inputs::zero());
+        let (n, h) = (start.q.len(), 1e-4);
+        assert!(n % 4 != 0, "{n} DOFs: the last ones are a tail");
+        let bound = |i: usize| sys.dof_bounds.track[i];
+        type Perturbation<'a> = Box<dyn Fn(&mut State) + 'a>;
+        let cases: Vec<(&str, Perturbation)> = vec![
+            ("as it starts", Box::new(|_| {})),
+            (
+                "tiny values, flushed",
+                Box::new(move |s| (s.q[5], s.qd[n - 1], s.x[2]) = (1e-160, -1e-170, 1e-155)),
+            ),
+            ("a NaN deflection", Box::new(|s| s.q[7] = f64::NAN)),
+            ("a NaN velocity in the tail", Box::new(move |s| s.qd[n - 1] = f64::NAN)),
+            ("an infinite acceleration", Box::new(|s| s.qdd[3] = f64::INFINITY)),
+            (
+                "finite values whose sum overflows",
+                Box::new(|s| (s.qdd[4], s.qdd[8]) = (1e308, 1e308)),
+            ),
+            (
+                "a deflection beyond its bound",
+                Box::new(move |s| s.q[9] = -1.5 * bound(9)),
+            ),
+            (
+                "two, the worst reported",
+                Box::new(move |s| (s.q[9], s.q[n - 2]) = (1.5 * bound(9), 3.0 * bound(n - 2))),
+            ),
+            (
+                "a rail velocity beyond the bound over h",
+                Box::new(move |s| s.qd[10] = 2.0 * bound(10) / h),
+            ),
+            (
+                "a velocity within it",
+                Box::new(move |s| s.qd[10] = 0.5 * bound(10) / h),
+            ),
+            ("a vehicle beyond", Box::new(|s| s.x[1] = 1e3)),
+            ("a contact force beyond", Box::new(|s| s.p[0] = 1e12)),
+        ];
+        for (name, perturb) in &cases {
+            let (mut once, mut thrice) = (start.clone(), start.clone());
+            perturb(&mut once);
+            perturb(&mut thrice);
+            let verdict = once.settle(&sys, h);
+            assert_eq!(verdict, settled_by_three_passes(&mut thrice, &sys, h), "{name}");
+            let bits = |s: &State| {
+                [&s.q, &s.qd, &s.qdd, &s.x, &s.p].map(|v| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>())
+            };
+            assert_eq!(bits(&once), bits(&thrice), "{name}");
+            let expect_ok = matches!(*name, "as it starts" | "tiny values, flushed" | "a velocity within it");
+            assert_eq!(verdict.is_ok(), expect_ok, "{name}: {verdict:?}");
+        }
     }
 
     #[test]
