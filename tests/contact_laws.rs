@@ -5,6 +5,7 @@
 mod common;
 
 use common::sim::short_track;
+use traintrack::model::train::Axle;
 use traintrack::model::{Config, ContactModel, Simulation, SolverKind};
 
 fn max_rel_diff(a: &[f64], b: &[f64]) -> f64 {
@@ -50,7 +51,7 @@ fn lifted_wheel(contact: ContactModel, method: SolverKind) -> Simulation {
     let mut sim = Simulation::new(&short_track(contact, method)).unwrap();
     sim.step(0.05).unwrap();
     let mut state = sim.state().clone();
-    state.x[6] -= 5e-3;
+    state.x[Axle::new(0).dof()] -= 5e-3;
     state.p[0] = -sim.system().train.axle_load;
     state.in_contact[0] = false;
     sim.restore(&state).unwrap();

@@ -65,8 +65,9 @@ fn parameter_start_values_equal_the_defaults_the_binary_uses() {
         checked += 1;
     }
     // 47 + track.support and its 14 data (model.md 2b) + track.extent, track.window.margin,
-    // rail.psd.length (model.md 2c) + wheel.flat.kind (model.md 4b, issue 16).
-    assert_eq!(checked, 66, "every parameter of interface.md and model.md section 3");
+    // rail.psd.length (model.md 2c) + wheel.flat.kind (model.md 4b, issue 16)
+    // + vehicle.body.bending.f and .zeta (model.md 3, issue 25).
+    assert_eq!(checked, 68, "every parameter of interface.md and model.md section 3");
 }
 
 #[test]
@@ -231,10 +232,10 @@ fn outputs_are_listed_in_model_structure_and_calculated() {
     let outputs: Vec<usize> = (1..=elements.len())
         .filter(|&i| attribute(elements[i - 1], "causality") == Some("output"))
         .collect();
-    // 3 probes x 3 + 16 vehicles x (6 body + 2 x 7 bogie + 4 x 8 wheelset) + 3 train outputs
-    // + 3 probes x 3 sleeper outputs (sleeper.z, railseat.F, ballast.z) + track.window.x0
-    // + solver.dt_used.
-    assert_eq!(outputs.len(), 9 + 16 * 52 + 3 + 9 + 1 + 1);
+    // 3 probes x 3 + 16 vehicles x (9 body: 6 + front.a, rear.a, bending.z + 2 x 7 bogie + 4 x 8
+    // wheelset) + 3 train outputs + 3 probes x 3 sleeper outputs (sleeper.z, railseat.F,
+    // ballast.z) + track.window.x0 + solver.dt_used.
+    assert_eq!(outputs.len(), 9 + 16 * 55 + 3 + 9 + 1 + 1);
     let structure = &MODEL_DESCRIPTION_XML[MODEL_DESCRIPTION_XML.find("<ModelStructure>").unwrap()..];
     let unknowns: Vec<usize> = structure
         .split("<Unknown index=\"")

@@ -7,11 +7,25 @@ mod common;
 use common::report;
 use common::vehicle::{fixed_wheelset_frequencies, Veh, M10};
 use traintrack::model::config::VehicleConfig;
+use traintrack::model::vehicle::{BODY_BENDING, DOFS};
 
-/// The model's (M, C, K) in the DOF order [zc, phic, zt1, phit1, zt2, phit2, V1..V4].
+/// The model's (M, C, K) of a rigid body in the DOF order [zc, phic, zt1, phit1, zt2, phit2,
+/// V1..V4]: without the bending coordinate, which a rigid body holds at zero (checked here: its
+/// row and column couple to nothing).
 fn model_matrices(vc: &VehicleConfig) -> (M10, M10, M10) {
+    assert_eq!(vc.bending_f, 0.0, "the 10-DOF oracle is the rigid body's");
     let vm = traintrack::model::vehicle::matrices(vc);
-    (vm.mass, vm.damping, vm.stiffness)
+    let b = BODY_BENDING;
+    for m in [&vm.mass, &vm.damping, &vm.stiffness] {
+        for i in (0..DOFS).filter(|&i| i != b) {
+            assert!(
+                m[(i, b)] == 0.0 && m[(b, i)] == 0.0,
+                "the held z_b couples to DOF {i}:\n{m}"
+            );
+        }
+    }
+    let rigid = |m: &traintrack::model::vehicle::VehicleMatrix| -> M10 { m.remove_row(b).remove_column(b) };
+    (rigid(&vm.mass), rigid(&vm.damping), rigid(&vm.stiffness))
 }
 
 fn veh_of(v: &VehicleConfig) -> Veh {

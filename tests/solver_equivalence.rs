@@ -132,3 +132,25 @@ fn fast_equals_reference_while_braking() {
         );
     }
 }
+
+/// The short track's two vehicles with car bodies that bend at 10 Hz (model.md 3).
+fn bending_short_track(contact: ContactModel, method: SolverKind) -> Config {
+    let mut c = short_track(contact, method);
+    c.vehicle.bending_f = 10.0;
+    c
+}
+
+#[test]
+fn fast_equals_reference_with_bending_bodies() {
+    for contact in [ContactModel::TwoWayHertz, ContactModel::Rigid] {
+        let (trajectory, force) = compare(bending_short_track, contact, 8000);
+        assert!(
+            trajectory < 5e-12,
+            "fast vs reference ({contact:?}, bending bodies): trajectory differs by {trajectory:.3e}"
+        );
+        assert!(
+            force < 1e-12,
+            "fast vs reference ({contact:?}, bending bodies): P differs by {force:.3e} Q"
+        );
+    }
+}

@@ -3,13 +3,29 @@
 //! joint, a flat, both solvers and clamped ends, recorded on main at 768d44a and re-recorded once after the start in static equilibrium
 //! (model.md 2d) landed: this train stands on the section at t = 0, so its start is no longer the zero state.
 
+use traintrack::model::vehicle::{BODY_BENDING, DOFS};
 use traintrack::model::{Config, ContactModel, Simulation, SolverKind, SolverSettings, TrackConfig, TrackEnds};
 
+/// The hash of the state's bits; the vehicles' without the bending coordinate, which the rigid
+/// body (every run here) holds at exactly zero, so that the paper's ten DOFs hash as they did.
 fn hash(sim: &Simulation) -> u64 {
     let s = sim.state();
     let mut h: u64 = 0xcbf29ce484222325;
-    for v in [&s.q, &s.qd, &s.qdd, &s.x, &s.xd, &s.xdd, &s.p] {
-        for x in v.iter() {
+    let (track, vehicle) = (false, true);
+    for (v, of) in [
+        (&s.q, track),
+        (&s.qd, track),
+        (&s.qdd, track),
+        (&s.x, vehicle),
+        (&s.xd, vehicle),
+        (&s.xdd, vehicle),
+        (&s.p, track),
+    ] {
+        for (i, x) in v.iter().enumerate() {
+            if of == vehicle && i % DOFS == BODY_BENDING {
+                assert_eq!(*x, 0.0, "a rigid body's bending coordinate moved");
+                continue;
+            }
             h ^= x.to_bits();
             h = h.wrapping_mul(0x100000001b3);
         }

@@ -15,6 +15,9 @@ pub use super::limits::{MAX_ELEMENTS, MAX_TRACK_LENGTH, MAX_VEHICLES};
 pub use super::track::{SleeperConfig, Support, TrackConfig, TrackEnds, TrackExtent};
 pub use super::vehicle::VehicleConfig;
 
+/// The lowest bending frequency of a flexible car body, Hz (0 is the rigid body).
+pub const MIN_BENDING_F: f64 = 1.0;
+
 /// The whole model input.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Config {
@@ -193,6 +196,21 @@ impl Config {
         }
         non_negative("vehicle.c1", v.c1)?;
         non_negative("vehicle.c2", v.c2)?;
+        in_range("vehicle.body.bending.f", v.bending_f)?;
+        in_range("vehicle.body.bending.zeta", v.bending_zeta)?;
+        // Below the rigid body's own modes (about 1 Hz) a "first bending mode" is no car body's,
+        // and as f_b goes to 0 the body becomes a mechanism on its two bogies.
+        if v.bending_f > 0.0 && v.bending_f < MIN_BENDING_F {
+            return Err(reject(
+                "vehicle.body.bending.f",
+                number(v.bending_f),
+                &format!(
+                    "0 (a rigid body) or {}..={} Hz",
+                    number(MIN_BENDING_F),
+                    number(super::limits::range("vehicle.body.bending.f").map_or(f64::MAX, |r| r.1))
+                ),
+            ));
+        }
         if v.b >= v.a {
             return Err(reject(
                 "vehicle.b",

@@ -3,7 +3,7 @@
 
 use super::limits::{MAX_ACTUATOR_FORCE, MAX_TRAIN_ACCELERATION, MAX_VEHICLES};
 use super::validation::{within, ConfigError};
-use super::vehicle::{Vector10, BODY_PHI, BODY_Z, BOGIE};
+use super::vehicle::VehicleVector;
 
 /// Checks a train acceleration from the host (`field` is its name there).
 pub fn check_train_acceleration(field: &str, a: f64) -> Result<(), ConfigError> {
@@ -46,15 +46,13 @@ impl Inputs {
         self.train_acceleration = given.train_acceleration;
     }
 
-    /// Vehicle i's generalized forces from its actuators (displacements positive down; a point at
-    /// forward offset xi of the body moves by zc + xi phic, the actuators sit at xi = +a and -a).
-    pub fn vehicle_forces(&self, vehicle: usize, a: f64) -> Vector10 {
-        let mut f = Vector10::zeros();
-        for (k, xi) in [(0, a), (1, -a)] {
-            let force = self.actuator[vehicle][k];
-            f[BODY_Z] -= force;
-            f[BODY_PHI] -= force * xi;
-            f[BOGIE[k].0] += force;
+    /// Vehicle i's generalized forces from its actuators, which sit in parallel with the secondary
+    /// suspensions: an actuator force f extending the one at bogie k loads the vehicle with f
+    /// times that suspension's elongation per unit DOF, `secondary[k]` (virtual work).
+    pub fn vehicle_forces(&self, vehicle: usize, secondary: &[VehicleVector; 2]) -> VehicleVector {
+        let mut f = VehicleVector::zeros();
+        for (k, g) in secondary.iter().enumerate() {
+            f += self.actuator[vehicle][k] * g;
         }
         f
     }

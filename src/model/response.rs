@@ -4,7 +4,7 @@
 use super::state::State;
 use super::system::System;
 use super::train::{vehicle_dof, Axle};
-use super::vehicle::{self, BODY_PHI, BODY_Z, BOGIE, WHEELSETS};
+use super::vehicle::{self, BodyBending, BODY_BENDING, BODY_PHI, BODY_Z, BOGIE, WHEELSETS};
 
 /// Rail deflection and its time derivatives at one position (positive down).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -105,6 +105,59 @@ pub fn body(sys: &System, s: &State, i: usize) -> BodyResponse {
     rigid_body(sys, s, i, BODY_Z, BODY_PHI)
 }
 
+/// The vertical accelerations of the body of a vehicle where passengers feel them (model.md 3):
+/// at its centre and above its front and rear bogie (xi = +a, -a), bending included, m/s² (down).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BodyAccelerations {
+    pub centre: f64,
+    pub front: f64,
+    pub rear: f64,
+}
+
+/// The body of vehicle i at its centre and above its bogies, zc_tt + xi phic_tt + phi(xi) z_b,tt
+/// (phi(0) = 1); zero for a vehicle that does not exist.
+pub fn body_accelerations(sys: &System, s: &State, i: usize) -> BodyAccelerations {
+    let body = body(sys, s, i);
+    let a = sys.config.vehicle.a;
+    let (front, rear) = (body.z_tt + a * body.phi_tt, body.z_tt - a * body.phi_tt);
+    match sys.vehicle.bending {
+        BodyBending::Rigid => BodyAccelerations {
+            centre: body.z_tt,
+            front,
+            rear,
+        },
+        BodyBending::Flexible(mode) => {
+            let z_b_tt = body_bending(sys, s, i).2;
+            BodyAccelerations {
+                centre: body.z_tt + z_b_tt,
+                front: front + mode.at_bogies[0] * z_b_tt,
+                rear: rear + mode.at_bogies[1] * z_b_tt,
+            }
+        }
+    }
+}
+
+/// The bending coordinate z_b of vehicle i's body and its rates (zero for a rigid body, which
+/// holds it there, and for a vehicle that does not exist).
+pub fn body_bending(sys: &System, s: &State, i: usize) -> (f64, f64, f64) {
+    if i >= sys.train.vehicles {
+        return (0.0, 0.0, 0.0);
+    }
+    dof(s, vehicle_dof(i, BODY_BENDING))
+}
+
+/// Elongation of the secondary suspension at bogie k of vehicle i, zt_k - (zc + xi_k phic +
+/// phi(xi_k) z_b) with xi = +a (front) or -a (rear); zero for a vehicle that does not exist.
+pub fn stroke(sys: &System, s: &State, i: usize, k: usize) -> f64 {
+    let (body, bogie) = (body(sys, s, i), bogie(sys, s, i, k));
+    let xi = [sys.config.vehicle.a, -sys.config.vehicle.a][k];
+    let rigid = body.z + xi * body.phi;
+    match sys.vehicle.bending {
+        BodyBending::Rigid => bogie.z - rigid,
+        BodyBending::Flexible(mode) => bogie.z - (rigid + mode.at_bogies[k] * body_bending(sys, s, i).0),
+    }
+}
+
 /// Bogie k (0 = front) of vehicle i; zero for a vehicle that does not exist.
 pub fn bogie(sys: &System, s: &State, i: usize, k: usize) -> BodyResponse {
     rigid_body(sys, s, i, BOGIE[k].0, BOGIE[k].1)
@@ -167,8 +220,8 @@ pub fn energy(sys: &System, s: &State) -> f64 {
     let mut vehicles = 0.0;
     for i in 0..sys.train.vehicles {
         let range = super::train::vehicle_dofs(i);
-        let x = vehicle::Vector10::from_column_slice(&s.x[range.clone()]);
-        let xd = vehicle::Vector10::from_column_slice(&s.xd[range]);
+        let x = vehicle::VehicleVector::from_column_slice(&s.x[range.clone()]);
+        let xd = vehicle::VehicleVector::from_column_slice(&s.xd[range]);
         vehicles += 0.5 * xd.dot(&(sys.vehicle.mass * xd)) + 0.5 * x.dot(&(sys.vehicle.stiffness * x));
     }
     let mut loads = 0.0;

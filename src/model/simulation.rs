@@ -564,16 +564,21 @@ impl Simulation {
         self.steppers.inverse_bytes()
     }
 
-    /// Elongation of the secondary suspension at bogie k of vehicle i: zt_k - (zc + xi_k phic),
-    /// xi = +a (front) or -a (rear); zero for a vehicle that does not exist.
+    /// Elongation of the secondary suspension at bogie k of vehicle i: zt_k - (zc + xi_k phic +
+    /// phi(xi_k) z_b), xi = +a (front) or -a (rear); zero for a vehicle that does not exist.
     pub fn stroke(&self, i: usize, k: usize) -> f64 {
-        let (body, bogie) = (self.body(i), self.bogie(i, k));
-        let xi = if k == 0 {
-            self.system.config.vehicle.a
-        } else {
-            -self.system.config.vehicle.a
-        };
-        bogie.z - (body.z + xi * body.phi)
+        response::stroke(&self.system, &self.state, i, k)
+    }
+
+    /// The body of vehicle i's vertical accelerations at its centre and above its bogies, bending
+    /// included; zero for a vehicle that does not exist.
+    pub fn body_accelerations(&self, i: usize) -> response::BodyAccelerations {
+        response::body_accelerations(&self.system, &self.state, i)
+    }
+
+    /// The bending coordinate z_b of vehicle i's body, m (0 when rigid).
+    pub fn body_bending(&self, i: usize) -> f64 {
+        response::body_bending(&self.system, &self.state, i).0
     }
 
     /// Wheelsets off the rail now.

@@ -11,7 +11,7 @@ use super::state::{Clock, State};
 use super::system::System;
 use super::track::Shape;
 use super::train::{vehicle_axles, vehicle_dofs, Axle, TrainMotion};
-use super::vehicle::{wheelset_dof, Vector10, DOFS, SPRUNG, WHEELSETS};
+use super::vehicle::{wheelset_dof, VehicleVector, DOFS, SPRUNG, WHEELSETS};
 
 impl State {
     /// The start of model.md 2d: the train front at x0 with the initial speed, the host's inputs
@@ -91,8 +91,8 @@ fn static_equilibrium(sys: &System, contacts: &ContactSet, state: &mut State) {
     let Some(k_rr_inv) = k_rr.try_inverse() else { return };
     let k_rv = mats.stiffness.fixed_view::<SPRUNG, WHEELSETS>(0, SPRUNG).into_owned();
     let k_vr = mats.stiffness.fixed_view::<WHEELSETS, SPRUNG>(SPRUNG, 0).into_owned();
-    let forces: Vec<Vector10> = (0..sys.train.vehicles)
-        .map(|iv| state.inputs.vehicle_forces(iv, sys.config.vehicle.a))
+    let forces: Vec<VehicleVector> = (0..sys.train.vehicles)
+        .map(|iv| state.inputs.vehicle_forces(iv, &sys.vehicle.secondary))
         .collect();
     for (iv, f) in forces.iter().enumerate() {
         let p_f = -(k_vr * (k_rr_inv * f.fixed_rows::<SPRUNG>(0)));
@@ -134,7 +134,7 @@ fn static_equilibrium(sys: &System, contacts: &ContactSet, state: &mut State) {
     }
     for (iv, f) in forces.iter().enumerate() {
         let range = vehicle_dofs(iv);
-        let wheels = Vector10::from_column_slice(&state.x[range.clone()])
+        let wheels = VehicleVector::from_column_slice(&state.x[range.clone()])
             .fixed_rows::<WHEELSETS>(SPRUNG)
             .into_owned();
         let sprung = k_rr_inv * (f.fixed_rows::<SPRUNG>(0) - k_rv * wheels);
@@ -153,14 +153,14 @@ fn initial_accelerations(sys: &System, contacts: &ContactSet, state: &mut State)
     let Some(mass_inv) = mats.mass.try_inverse() else {
         return;
     };
-    let residual: Vec<Vector10> = (0..sys.train.vehicles)
+    let residual: Vec<VehicleVector> = (0..sys.train.vehicles)
         .map(|iv| {
             let range = vehicle_dofs(iv);
             let (x, xd) = (
-                Vector10::from_column_slice(&state.x[range.clone()]),
-                Vector10::from_column_slice(&state.xd[range]),
+                VehicleVector::from_column_slice(&state.x[range.clone()]),
+                VehicleVector::from_column_slice(&state.xd[range]),
             );
-            state.inputs.vehicle_forces(iv, sys.config.vehicle.a) - mats.damping * xd - mats.stiffness * x
+            state.inputs.vehicle_forces(iv, &sys.vehicle.secondary) - mats.damping * xd - mats.stiffness * x
         })
         .collect();
     let rigid = sys.law.is_constraint();
@@ -232,8 +232,8 @@ fn initial_accelerations(sys: &System, contacts: &ContactSet, state: &mut State)
                 });
                 xdd[wheelset_dof(w)] = track + contact.irregularity.w_tt;
             }
-            let x = Vector10::from_column_slice(&state.x[range.clone()]);
-            let xd = Vector10::from_column_slice(&state.xd[range.clone()]);
+            let x = VehicleVector::from_column_slice(&state.x[range.clone()]);
+            let xd = VehicleVector::from_column_slice(&state.xd[range.clone()]);
             let p = constraint_force(mats, &x, &xd, &xdd);
             state.p[vehicle_axles(iv)].copy_from_slice(p.as_slice());
         }

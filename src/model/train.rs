@@ -149,9 +149,9 @@ mod tests {
     #[test]
     fn axles_map_to_their_vehicle_and_wheelset_dof() {
         let a = Axle::new(9);
-        assert_eq!((a.vehicle, a.wheelset, a.dof()), (2, 1, 27));
+        assert_eq!((a.vehicle, a.wheelset, a.dof()), (2, 1, 30));
         assert_eq!(Axle::of(2, 1), a);
-        assert_eq!(vehicle_dofs(2), 20..30);
+        assert_eq!(vehicle_dofs(2), 22..33);
         assert_eq!(vehicle_axles(2), 8..12);
     }
 

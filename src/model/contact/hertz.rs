@@ -7,10 +7,10 @@
 
 use super::{Matrix4, RailUnderWheels, SingularVehicle, Spring, Vector4, VehiclePrediction, VehicleStep};
 use crate::model::numerics::newmark::Newmark;
-use crate::model::vehicle::{Matrix10, Vector10, VehicleMatrices, DOFS, SPRUNG, WHEELSETS};
+use crate::model::vehicle::{VehicleMatrices, VehicleMatrix, VehicleVector, DOFS, SPRUNG, WHEELSETS};
 use nalgebra::SMatrix;
 
-type Matrix10x4 = SMatrix<f64, DOFS, WHEELSETS>;
+type VehicleByWheels = SMatrix<f64, DOFS, WHEELSETS>;
 
 /// The spring laws for one step length: the vehicle's step matrix B = K + a0 M + a1 C without
 /// springs, inverted once, and each vehicle's current linearisation.
@@ -22,8 +22,8 @@ type Matrix10x4 = SMatrix<f64, DOFS, WHEELSETS>;
 pub struct SpringCoupling {
     mats: VehicleMatrices,
     /// B⁻¹, B⁻¹ E and G = Eᵀ B⁻¹ E.
-    base_inv: Matrix10,
-    base_inv_e: Matrix10x4,
+    base_inv: VehicleMatrix,
+    base_inv_e: VehicleByWheels,
     g: Matrix4,
     vehicles: Vec<Linked>,
 }
@@ -37,13 +37,13 @@ struct Linked {
     f: Vector4,
     s: Matrix4,
     /// A_vv⁻¹ E: the vehicle's response to unit rail displacements under its wheels.
-    a_inv_e: Matrix10x4,
+    a_inv_e: VehicleByWheels,
     t0: Matrix4,
 }
 
 /// E: the wheelset DOFs of a vehicle.
-fn wheelset_selector() -> Matrix10x4 {
-    let mut e = Matrix10x4::zeros();
+fn wheelset_selector() -> VehicleByWheels {
+    let mut e = VehicleByWheels::zeros();
     for j in 0..WHEELSETS {
         e[(SPRUNG + j, j)] = 1.0;
     }
@@ -61,7 +61,7 @@ impl SpringCoupling {
             k: Vector4::zeros(),
             f: Vector4::zeros(),
             s: Matrix4::zeros(),
-            a_inv_e: Matrix10x4::zeros(),
+            a_inv_e: VehicleByWheels::zeros(),
             t0: Matrix4::zeros(),
         };
         Ok(Self {
@@ -111,10 +111,10 @@ impl SpringCoupling {
     pub fn predict(
         &self,
         vehicle: usize,
-        x: Vector10,
-        v: Vector10,
+        x: VehicleVector,
+        v: VehicleVector,
         rail: &RailUnderWheels,
-        force: &Vector10,
+        force: &VehicleVector,
     ) -> VehiclePrediction {
         let l = &self.vehicles[vehicle];
         let squeeze = x.fixed_rows::<WHEELSETS>(SPRUNG) - rail.w();

@@ -25,7 +25,7 @@ use super::rail::{AtWheel, RailMotion};
 use super::track::{Shape, Track};
 use super::train::{Axle, Train, TrainMotion};
 use super::validation::{in_range, number, ConfigError};
-use super::vehicle::{Vector10, VehicleMatrices, WHEELSETS};
+use super::vehicle::{VehicleMatrices, VehicleVector, WHEELSETS};
 use hertz::SpringCoupling;
 use nalgebra::{SMatrix, SVector};
 use rigid::RigidCoupling;
@@ -409,18 +409,18 @@ impl RailUnderWheels {
 /// its prediction (the part of the solution that does not depend on the track), and p_known.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct VehiclePrediction {
-    pub x: Vector10,
-    pub v: Vector10,
-    pub free: Vector10,
+    pub x: VehicleVector,
+    pub v: VehicleVector,
+    pub free: VehicleVector,
     pub p_known: Vector4,
 }
 
 /// One vehicle's new state and its contact forces.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct VehicleStep {
-    pub x: Vector10,
-    pub xd: Vector10,
-    pub xdd: Vector10,
+    pub x: VehicleVector,
+    pub xd: VehicleVector,
+    pub xdd: VehicleVector,
     pub p: Vector4,
 }
 
@@ -471,10 +471,10 @@ impl Coupling {
     pub fn predict(
         &self,
         vehicle: usize,
-        x: Vector10,
-        v: Vector10,
+        x: VehicleVector,
+        v: VehicleVector,
         rail: &RailUnderWheels,
-        force: &Vector10,
+        force: &VehicleVector,
     ) -> VehiclePrediction {
         match self {
             Coupling::Springs(c) => c.predict(vehicle, x, v, rail, force),

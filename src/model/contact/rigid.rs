@@ -7,13 +7,13 @@ use crate::model::numerics::newmark::Newmark;
 use crate::model::rail::RailMotion;
 use crate::model::train::TrainMotion;
 use crate::model::validation::number;
-use crate::model::vehicle::{Vector10, VehicleMatrices, DOFS, SPRUNG, WHEELSETS};
+use crate::model::vehicle::{VehicleMatrices, VehicleVector, DOFS, SPRUNG, WHEELSETS};
 use nalgebra::{SMatrix, SVector};
 
-type Matrix6 = SMatrix<f64, SPRUNG, SPRUNG>;
-type Vector6 = SVector<f64, SPRUNG>;
-type Matrix6x4 = SMatrix<f64, SPRUNG, WHEELSETS>;
-type Matrix4x6 = SMatrix<f64, WHEELSETS, SPRUNG>;
+type SprungMatrix = SMatrix<f64, SPRUNG, SPRUNG>;
+type SprungVector = SVector<f64, SPRUNG>;
+type SprungByWheels = SMatrix<f64, SPRUNG, WHEELSETS>;
+type WheelsBySprung = SMatrix<f64, WHEELSETS, SPRUNG>;
 
 /// The longest internal step with which the moving constraint stays stable at speed v, s.
 ///
@@ -55,13 +55,13 @@ pub struct RigidCoupling {
     mw: f64,
     mats: VehicleMatrices,
     /// A_rr⁻¹ of the sprung part (body and bogies), A_rr = K_rr + a0 M_rr + a1 C_rr.
-    a_rr_inv: Matrix6,
-    c_rv: Matrix6x4,
-    k_rv: Matrix6x4,
-    c_vr: Matrix4x6,
-    k_vr: Matrix4x6,
+    a_rr_inv: SprungMatrix,
+    c_rv: SprungByWheels,
+    k_rv: SprungByWheels,
+    c_vr: WheelsBySprung,
+    k_vr: WheelsBySprung,
     /// H = a1 C_Vr + K_Vr: how the sprung part loads the wheelsets.
-    h_vr: Matrix4x6,
+    h_vr: WheelsBySprung,
     /// The wheelsets' damping and stiffness with the sprung part eliminated.
     d_v: Matrix4,
     d_k: Matrix4,
@@ -110,14 +110,20 @@ impl RigidCoupling {
     /// The sprung part's increment with the wheelsets held at rest, A_rr⁻¹ (F_r - C_rr ṙ* - K_rr r*)
     /// with F_r the external forces on it, and what the sprung part then pushes on the wheelsets.
     /// (External forces act on the sprung part only: the actuators sit between bogies and body.)
-    pub fn predict(&self, x: Vector10, v: Vector10, rail: &RailUnderWheels, force: &Vector10) -> VehiclePrediction {
+    pub fn predict(
+        &self,
+        x: VehicleVector,
+        v: VehicleVector,
+        rail: &RailUnderWheels,
+        force: &VehicleVector,
+    ) -> VehiclePrediction {
         let (r, r_t) = (x.fixed_rows::<SPRUNG>(0), v.fixed_rows::<SPRUNG>(0));
         let c = self.mats.damping.fixed_view::<SPRUNG, SPRUNG>(0, 0);
         let k = self.mats.stiffness.fixed_view::<SPRUNG, SPRUNG>(0, 0);
-        let free_r: Vector6 = self.a_rr_inv * (force.fixed_rows::<SPRUNG>(0) - c * r_t - k * r);
+        let free_r: SprungVector = self.a_rr_inv * (force.fixed_rows::<SPRUNG>(0) - c * r_t - k * r);
         let sprung_push = self.c_vr * r_t + self.k_vr * r + self.h_vr * free_r;
         let p_known = -(self.mw * rail.w_tt() + self.d_v * rail.w_t() + self.d_k * rail.w()) - sprung_push;
-        let mut free = Vector10::zeros();
+        let mut free = VehicleVector::zeros();
         free.fixed_rows_mut::<SPRUNG>(0).copy_from(&free_r);
         VehiclePrediction { x, v, free, p_known }
     }
@@ -140,7 +146,7 @@ impl RigidCoupling {
         let r = pred.x.fixed_rows::<SPRUNG>(0) + dr;
         let r_t = pred.v.fixed_rows::<SPRUNG>(0) + nm.a1 * dr;
         let r_tt = nm.a0 * dr;
-        let stack = |r: Vector6, w: Vector4| Vector10::from_iterator(r.iter().chain(w.iter()).copied());
+        let stack = |r: SprungVector, w: Vector4| VehicleVector::from_iterator(r.iter().chain(w.iter()).copied());
         let (x, xd, xdd) = (stack(r, vw), stack(r_t, vw_t), stack(r_tt, vw_tt));
         VehicleStep {
             x,
@@ -153,7 +159,7 @@ impl RigidCoupling {
 
 /// The rail's dynamic push on the wheels when they are held to it: from the wheelset rows of
 /// M ẍ + C ẋ + K x = -E P.
-pub fn constraint_force(mats: &VehicleMatrices, x: &Vector10, xd: &Vector10, xdd: &Vector10) -> Vector4 {
+pub fn constraint_force(mats: &VehicleMatrices, x: &VehicleVector, xd: &VehicleVector, xdd: &VehicleVector) -> Vector4 {
     let residual = mats.mass * xdd + mats.damping * xd + mats.stiffness * x;
     -residual.fixed_rows::<WHEELSETS>(SPRUNG).into_owned()
 }

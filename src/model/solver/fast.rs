@@ -33,7 +33,7 @@ use crate::model::state::State;
 use crate::model::system::System;
 use crate::model::track::{Shape, Track};
 use crate::model::train::{vehicle_axles, vehicle_dof, vehicle_dofs, Axle};
-use crate::model::vehicle::{wheelset_dof, Vector10, DOFS};
+use crate::model::vehicle::{wheelset_dof, VehicleVector, DOFS};
 
 #[derive(Clone, Debug)]
 pub struct FastStepper {
@@ -59,8 +59,8 @@ struct Workspace {
     u0: Vec<AtWheel>,
     rails: Vec<RailUnderWheels>,
     /// The vehicles' predictors (x*, ẋ*) and the host's forces on them.
-    predictors: Vec<(Vector10, Vector10)>,
-    forces: Vec<Vector10>,
+    predictors: Vec<(VehicleVector, VehicleVector)>,
+    forces: Vec<VehicleVector>,
     vehicles: Vec<VehiclePrediction>,
     /// Each vehicle's [T0, T1, T2] for this iteration.
     blocks: Vec<[Matrix4; 3]>,
@@ -109,8 +109,8 @@ impl FastStepper {
             z: vec![0.0; n],
             u0: vec![AtWheel::default(); axles],
             rails: vec![RailUnderWheels::default(); vehicles],
-            predictors: vec![(Vector10::zeros(), Vector10::zeros()); vehicles],
-            forces: vec![Vector10::zeros(); vehicles],
+            predictors: vec![(VehicleVector::zeros(), VehicleVector::zeros()); vehicles],
+            forces: vec![VehicleVector::zeros(); vehicles],
             vehicles: vec![VehiclePrediction::default(); vehicles],
             blocks: vec![[Matrix4::zeros(); 3]; vehicles],
             values: vec![0.0; axles * axles],
@@ -190,13 +190,13 @@ impl FastStepper {
             *rail = RailMotion::of(q, qd, AtWheel::default(), &contacts.motion).plus(*rail);
         }
         for iv in 0..sys.train.vehicles {
-            let (mut xp, mut vp) = (Vector10::zeros(), Vector10::zeros());
+            let (mut xp, mut vp) = (VehicleVector::zeros(), VehicleVector::zeros());
             for k in 0..DOFS {
                 let i = vehicle_dof(iv, k);
                 (xp[k], vp[k]) = nm.predict(state.x[i], state.xd[i], state.xdd[i]);
             }
             ws.predictors[iv] = (xp, vp);
-            ws.forces[iv] = state.inputs.vehicle_forces(iv, sys.config.vehicle.a);
+            ws.forces[iv] = state.inputs.vehicle_forces(iv, &sys.vehicle.secondary);
         }
     }
 

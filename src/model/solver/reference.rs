@@ -3,9 +3,9 @@
 //! equation (K + a0 B + a1 C) d = F - C ẋ* - K x* for the increment with a sparse LU.
 //! Slow and plain: it is the check on the fast solver.
 //!
-//! Unknowns: the track DOFs, then per vehicle either all 10 DOFs (the Hertz laws, each wheel a
-//! spring linearised by its law) or the six sprung DOFs (rigid: the wheelsets follow the rail,
-//! V = N q + r).
+//! Unknowns: the track DOFs, then per vehicle either all its DOFs (the Hertz laws, each wheel a
+//! spring linearised by its law) or the sprung DOFs (rigid: the wheelsets follow the rail,
+//! V = N q + r); a rigid body's bending coordinate, held at zero, is none.
 
 use super::StepFailure;
 use crate::model::contact::rigid::constraint_force;
@@ -16,8 +16,8 @@ use crate::model::rail::{AtWheel, RailMotion};
 use crate::model::state::State;
 use crate::model::system::System;
 use crate::model::track::Shape;
-use crate::model::train::{vehicle_axles, vehicle_dofs, Axle, TrainMotion};
-use crate::model::vehicle::{wheelset_dof, Vector10, DOFS, SPRUNG};
+use crate::model::train::{vehicle_axles, vehicle_dof, vehicle_dofs, Axle, TrainMotion};
+use crate::model::vehicle::{wheelset_dof, BodyBending, VehicleVector, BODY_BENDING, DOFS, SPRUNG};
 use faer::linalg::solvers::Solve;
 use faer::sparse::{SparseColMat, Triplet};
 use faer::Mat;
@@ -39,29 +39,30 @@ impl Assembly {
     }
 }
 
-/// Unknowns per vehicle: all ten DOFs with springs, the six sprung ones when the wheelsets
-/// follow the rail.
-fn unknowns_per_vehicle(law: ContactLaw) -> usize {
-    if law.is_constraint() {
-        SPRUNG
-    } else {
-        DOFS
-    }
+/// The vehicle DOFs that are unknowns, in order: all of them with springs, the sprung ones when
+/// the wheelsets follow the rail; without a rigid body's z_b, which stays at zero.
+fn vehicle_unknowns(law: ContactLaw, bending: BodyBending) -> Vec<usize> {
+    let last = if law.is_constraint() { SPRUNG } else { DOFS };
+    let held = match bending {
+        BodyBending::Rigid => Some(BODY_BENDING),
+        BodyBending::Flexible(_) => None,
+    };
+    (0..last).filter(|&d| Some(d) != held).collect()
 }
 
 /// One step, the contact law iterated to convergence: each iteration assembles and factors the
 /// whole system with the wheels' current linearisation.
 pub fn advance(sys: &System, nm: &Newmark, contacts: &mut ContactSet, state: &mut State) -> Result<(), StepFailure> {
-    let per_vehicle = unknowns_per_vehicle(sys.law);
+    let unknowns = vehicle_unknowns(sys.law, sys.vehicle.bending);
     start_at_prediction(sys, nm, contacts, state);
     for _ in 0..sys.config.solver.contact_iterations {
-        let solution = solve(sys, nm, contacts, state, per_vehicle)?;
-        if relinearise(sys, contacts, &solution[0], per_vehicle) {
+        let solution = solve(sys, nm, contacts, state, &unknowns)?;
+        if relinearise(sys, contacts, &solution[0], &unknowns) {
             unpack(
                 sys,
                 contacts,
                 state,
-                per_vehicle,
+                &unknowns,
                 [&solution[0], &solution[1], &solution[2]],
             );
             return Ok(());
@@ -99,14 +100,14 @@ fn solve(
     nm: &Newmark,
     contacts: &ContactSet,
     state: &State,
-    per_vehicle: usize,
+    unknowns: &[usize],
 ) -> Result<[Vec<f64>; 3], StepFailure> {
-    let asm = assemble(sys, contacts, &state.inputs, per_vehicle);
+    let asm = assemble(sys, contacts, &state.inputs, unknowns);
     // Old state in the unknowns' order.
     let pack = |track: &[f64], veh: &[f64]| -> Vec<f64> {
         let mut u = track.to_vec();
         for iv in 0..sys.train.vehicles {
-            u.extend_from_slice(&veh[DOFS * iv..DOFS * iv + per_vehicle]);
+            u.extend(unknowns.iter().map(|&d| veh[vehicle_dof(iv, d)]));
         }
         u
     };
@@ -158,7 +159,7 @@ fn solve(
 }
 
 /// The law relinearised at each wheel's compression δ = V - W - r of this solution.
-fn relinearise(sys: &System, contacts: &mut ContactSet, x1: &[f64], per_vehicle: usize) -> bool {
+fn relinearise(sys: &System, contacts: &mut ContactSet, x1: &[f64], unknowns: &[usize]) -> bool {
     if !sys.law.iterates() {
         return true;
     }
@@ -171,15 +172,21 @@ fn relinearise(sys: &System, contacts: &mut ContactSet, x1: &[f64], per_vehicle:
             contacts.axles[j].shape,
             contacts.axles[j].irregularity,
         );
-        let v = x1[nt + per_vehicle * axle.vehicle + wheelset_dof(axle.wheelset)];
+        let v = x1[nt + unknowns.len() * axle.vehicle + unknown_of(unknowns, wheelset_dof(axle.wheelset))];
         let w = shape.map_or(0.0, |s| s.interpolate(&x1[..nt]));
         consistent &= contacts.relinearise(j, v - w - irregularity.w, tolerance);
     }
     consistent
 }
 
-fn assemble(sys: &System, contacts: &ContactSet, inputs: &Inputs, per_vehicle: usize) -> Assembly {
+/// Where vehicle DOF `dof` sits among a vehicle's unknowns.
+fn unknown_of(unknowns: &[usize], dof: usize) -> usize {
+    unknowns.iter().position(|&d| d == dof).expect("the DOF is an unknown")
+}
+
+fn assemble(sys: &System, contacts: &ContactSet, inputs: &Inputs, unknowns: &[usize]) -> Assembly {
     let nt = sys.track.dofs();
+    let per_vehicle = unknowns.len();
     let n = nt + per_vehicle * sys.train.vehicles;
     let mut asm = Assembly {
         n,
@@ -201,15 +208,13 @@ fn assemble(sys: &System, contacts: &ContactSet, inputs: &Inputs, per_vehicle: u
     for iv in 0..sys.train.vehicles {
         let base = nt + per_vehicle * iv;
         // The actuators act on the sprung DOFs, which are unknowns with every law.
-        let force = inputs.vehicle_forces(iv, sys.config.vehicle.a);
-        for d in 0..per_vehicle {
-            asm.load[base + d] += force[d];
-        }
-        for a in 0..per_vehicle {
-            for b in 0..per_vehicle {
-                Assembly::add(&mut asm.mass, base + a, base + b, mats.mass[(a, b)]);
-                Assembly::add(&mut asm.damping, base + a, base + b, mats.damping[(a, b)]);
-                Assembly::add(&mut asm.stiffness, base + a, base + b, mats.stiffness[(a, b)]);
+        let force = inputs.vehicle_forces(iv, &sys.vehicle.secondary);
+        for (a, &da) in unknowns.iter().enumerate() {
+            asm.load[base + a] += force[da];
+            for (b, &db) in unknowns.iter().enumerate() {
+                Assembly::add(&mut asm.mass, base + a, base + b, mats.mass[(da, db)]);
+                Assembly::add(&mut asm.damping, base + a, base + b, mats.damping[(da, db)]);
+                Assembly::add(&mut asm.stiffness, base + a, base + b, mats.stiffness[(da, db)]);
             }
         }
     }
@@ -219,9 +224,10 @@ fn assemble(sys: &System, contacts: &ContactSet, inputs: &Inputs, per_vehicle: u
             s.spread(sys.train.axle_load, &mut asm.load);
         }
         if sys.law.is_constraint() {
-            add_rigid_axle(&mut asm, sys, &contacts.motion, contact, base);
+            add_rigid_axle(&mut asm, sys, &contacts.motion, contact, (base, unknowns));
         } else {
-            add_spring_axle(&mut asm, contact, base + wheelset_dof(contact.axle.wheelset));
+            let wheel = unknown_of(unknowns, wheelset_dof(contact.axle.wheelset));
+            add_spring_axle(&mut asm, contact, base + wheel);
         }
     }
     for (s, f) in sys.moving_loads(contacts.motion.x_front, contacts.origin) {
@@ -251,15 +257,21 @@ fn add_spring_axle(asm: &mut Assembly, contact: &AxleContact, wheel: usize) {
 /// V = N q + r with V̇ = N q̇ + v N' q + ṙ and V̈ = N q̈ + 2 v N' q̇ + (v² N'' + a N') q + r̈
 /// (ṙ, r̈ along the wheel's path) substituted into the wheelset equation, which the track takes
 /// (premultiplied by N) as -P; the sprung rows see V, V̇. On rigid ground V = r. The irregularity's
-/// known terms go to the right-hand side.
-fn add_rigid_axle(asm: &mut Assembly, sys: &System, motion: &TrainMotion, contact: &AxleContact, base: usize) {
+/// known terms go to the right-hand side. The vehicle's sprung unknowns start at `base`.
+fn add_rigid_axle(
+    asm: &mut Assembly,
+    sys: &System,
+    motion: &TrainMotion,
+    contact: &AxleContact,
+    (base, sprung): (usize, &[usize]),
+) {
     let (v, acc) = (motion.speed, motion.acceleration);
     let mats = &sys.vehicle;
     let wd = wheelset_dof(contact.axle.wheelset);
     let (mw, cw, kw) = (mats.mass[(wd, wd)], mats.damping[(wd, wd)], mats.stiffness[(wd, wd)]);
     let rough = contact.irregularity;
-    for r in 0..SPRUNG {
-        asm.load[base + r] -= mats.damping[(r, wd)] * rough.w_t + mats.stiffness[(r, wd)] * rough.w;
+    for (i, &r) in sprung.iter().enumerate() {
+        asm.load[base + i] -= mats.damping[(r, wd)] * rough.w_t + mats.stiffness[(r, wd)] * rough.w;
     }
     let Some(s) = contact.shape else { return };
     let known = mw * rough.w_tt + cw * rough.w_t + kw * rough.w;
@@ -277,14 +289,14 @@ fn add_rigid_axle(asm: &mut Assembly, sys: &System, motion: &TrainMotion, contac
                 na * (v * v * mw * s.ddn[b] + acc * mw * s.dn[b] + v * cw * s.dn[b] + kw * s.n[b]),
             );
         }
-        for r in 0..SPRUNG {
+        for (i, &r) in sprung.iter().enumerate() {
             // track rows: N (C_Vr ṙ + K_Vr r); sprung rows: C_rV V̇ + K_rV V.
-            Assembly::add(&mut asm.damping, ra, base + r, na * mats.damping[(wd, r)]);
-            Assembly::add(&mut asm.stiffness, ra, base + r, na * mats.stiffness[(wd, r)]);
-            Assembly::add(&mut asm.damping, base + r, ra, mats.damping[(r, wd)] * na);
+            Assembly::add(&mut asm.damping, ra, base + i, na * mats.damping[(wd, r)]);
+            Assembly::add(&mut asm.stiffness, ra, base + i, na * mats.stiffness[(wd, r)]);
+            Assembly::add(&mut asm.damping, base + i, ra, mats.damping[(r, wd)] * na);
             Assembly::add(
                 &mut asm.stiffness,
-                base + r,
+                base + i,
                 ra,
                 mats.damping[(r, wd)] * v * s.dn[a] + mats.stiffness[(r, wd)] * na,
             );
@@ -292,20 +304,21 @@ fn add_rigid_axle(asm: &mut Assembly, sys: &System, motion: &TrainMotion, contac
     }
 }
 
-fn unpack(sys: &System, contacts: &ContactSet, state: &mut State, per_vehicle: usize, new: [&Vec<f64>; 3]) {
+fn unpack(sys: &System, contacts: &ContactSet, state: &mut State, unknowns: &[usize], new: [&Vec<f64>; 3]) {
     let nt = sys.track.dofs();
     state.q.copy_from_slice(&new[0][..nt]);
     state.qd.copy_from_slice(&new[1][..nt]);
     state.qdd.copy_from_slice(&new[2][..nt]);
     for iv in 0..sys.train.vehicles {
-        let src = nt + per_vehicle * iv;
-        let dst = vehicle_dofs(iv).start;
+        let src = nt + unknowns.len() * iv;
         for (target, from) in [
             (&mut state.x, new[0]),
             (&mut state.xd, new[1]),
             (&mut state.xdd, new[2]),
         ] {
-            target[dst..dst + per_vehicle].copy_from_slice(&from[src..src + per_vehicle]);
+            for (i, &d) in unknowns.iter().enumerate() {
+                target[vehicle_dof(iv, d)] = from[src + i];
+            }
         }
         if sys.law.is_constraint() {
             for j in vehicle_axles(iv) {
@@ -317,7 +330,7 @@ fn unpack(sys: &System, contacts: &ContactSet, state: &mut State, per_vehicle: u
                 let k = Axle::new(j).dof();
                 (state.x[k], state.xd[k], state.xdd[k]) = (rail.w, rail.w_t, rail.w_tt);
             }
-            let slice = |v: &Vec<f64>| Vector10::from_column_slice(&v[vehicle_dofs(iv)]);
+            let slice = |v: &Vec<f64>| VehicleVector::from_column_slice(&v[vehicle_dofs(iv)]);
             let p = constraint_force(&sys.vehicle, &slice(&state.x), &slice(&state.xd), &slice(&state.xdd));
             state.p[vehicle_axles(iv)].copy_from_slice(p.as_slice());
         } else {

@@ -1,14 +1,21 @@
-//! The 10-DOF planar vehicle: body, two bogies, four wheelsets (model.md section 3).
+//! The planar vehicle: body, two bogies, four wheelsets (model.md section 3), and the body's
+//! first bending mode.
 //!
-//! DOF order: [zc, phic, zt1, phit1, zt2, phit2, V1, V2, V3, V4]. Displacements are positive
-//! down, pitch positive nose down; a point at forward offset xi moves down by z + xi phi.
+//! DOF order: [zc, phic, zt1, phit1, zt2, phit2, z_b, V1, V2, V3, V4]. Displacements are positive
+//! down, pitch positive nose down; a point of the body at forward offset xi moves down by
+//! zc + xi phic + phi(xi) z_b ([`bending`]). A rigid body (`vehicle.body.bending.f` = 0, the
+//! paper's) holds z_b at zero: its rows are the identity's and couple to nothing, so the ten
+//! DOFs of the paper's vehicle move exactly as they would without it (the way the track holds a
+//! clamped DOF).
 
 use super::defaults;
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 
+pub mod bending;
 mod suspension;
 
+pub use bending::BodyBending;
 pub use suspension::{matrices, VehicleMatrices};
 
 /// One 10-DOF vehicle (Shinkansen data, model.md section 3).
@@ -36,8 +43,12 @@ pub struct VehicleConfig {
     pub a: f64,
     /// Half wheelbase of a bogie b, m.
     pub b: f64,
-    /// Vehicle length (coupling pitch), m.
+    /// Vehicle length (coupling pitch), m; also the length of the body as a free-free beam.
     pub length: f64,
+    /// First bending frequency of the body f_b, Hz; 0 = a rigid body.
+    pub bending_f: f64,
+    /// Damping ratio of the body's bending mode.
+    pub bending_zeta: f64,
 }
 
 impl Default for VehicleConfig {
@@ -55,22 +66,27 @@ impl Default for VehicleConfig {
             a: defaults::A,
             b: defaults::B,
             length: defaults::VEHICLE_LENGTH,
+            bending_f: defaults::BODY_BENDING_F,
+            bending_zeta: defaults::BODY_BENDING_ZETA,
         }
     }
 }
 
-pub const DOFS: usize = 10;
-/// DOFs of the suspended parts (body and bogies), the first six.
-pub const SPRUNG: usize = 6;
+pub const DOFS: usize = 11;
+/// DOFs of the suspended parts (body, its bending and the bogies), the first seven.
+pub const SPRUNG: usize = 7;
 pub const WHEELSETS: usize = 4;
 
-pub type Matrix10 = SMatrix<f64, DOFS, DOFS>;
-pub type Vector10 = SVector<f64, DOFS>;
+/// A matrix and a vector over one vehicle's DOFs.
+pub type VehicleMatrix = SMatrix<f64, DOFS, DOFS>;
+pub type VehicleVector = SVector<f64, DOFS>;
 
 pub const BODY_Z: usize = 0;
 pub const BODY_PHI: usize = 1;
 /// (bounce, pitch) DOF of bogie k (0 = front, 1 = rear).
 pub const BOGIE: [(usize, usize); 2] = [(2, 3), (4, 5)];
+/// The body's bending coordinate z_b (its centre's deflection relative to its rigid motion).
+pub const BODY_BENDING: usize = 6;
 /// DOF of wheelset j (0..4, front to rear).
 pub const fn wheelset_dof(j: usize) -> usize {
     SPRUNG + j
