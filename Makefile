@@ -74,7 +74,7 @@ run:
 	stage "3/5 the track as built: continuous, two- and three-layer and BR track, lift-off amplification (2 worker processes), out/track_as_built.md, out/amplification.md"; \
 	$(HEARTBEAT) "make run 3/5" -- $(PYTHON) -m study.track_as_built.run --fmu $(FMU) --out out; \
 	$(HEARTBEAT) "make run 3/5" -- $(PYTHON) -m study.liftoff.amplification --fmu $(FMU) --out out; \
-	stage "4/5 a ride over a line: 9 closed-loop runs of 5 km (3 seeds x passive and two skyhook c_sky) in 2 processes, out/ride.md"; \
+	stage "4/5 a ride over a line: 15 closed-loop runs of 5 km (3 seeds x passive and two skyhook c_sky, and seed 1 with a bending body at 8, 10, 12 Hz passive and skyhook) in 2 processes, out/ride.md"; \
 	$(HEARTBEAT) "make run 4/5" -- $(PYTHON) -m study.ride.run --fmu $(FMU) --skyhook $(SKYHOOK_FMU) --out out; \
 	stage "5/5 publishing into docs/results.md, docs/study-report.md, docs/liftoff-report.md, docs/track-as-built-report.md, docs/liftoff-amplification-report.md, docs/figures/"; \
 	$(PYTHON) -m tools.publish findings --out out; \

@@ -69,6 +69,23 @@ def test_the_weighted_rms_lies_below_the_raw_rms_and_within_the_weighting_bounds
         assert r[3] == pytest.approx(r[2] / r[1], abs=2e-3)
 
 
+def test_the_comfort_tables_hold_the_centre_the_bogies_and_the_bending_body(quick):
+    """The rigid body's Wb RMS at its centre is the mean table's; the bending table holds the
+    rigid body (ratios 1) and each bending case; bending (phi(0) = 1, phi(+-a) = -0.51) raises
+    the centre's Wb RMS far more than the bogies'. Measured at 10 Hz, 400 m: 1.93 at the centre,
+    1.04 and 1.07 above the bogies."""
+    text = (quick / "ride.md").read_text()
+    means, places = table_rows(text, "Mean over"), table_rows(text, "Wb RMS at the rigid body's centre")
+    assert [r[0] for r in places] == list(ride.C_SKY)
+    assert [p[1] for p in places] == [m[2] for m in means]
+    bending = table_rows(text, "Wb RMS with the car body bending")
+    cases = [(f, c) for f in (0.0, *ride.QUICK_BENDING) for c in ride.QUICK_BENDING_C_SKY]
+    assert [(r[0], r[1]) for r in bending] == cases
+    assert bending[0][5:] == [1.0] * 6
+    centre, bogies = bending[1][5], bending[1][6:8]
+    assert centre > 1.5 and max(bogies) < 1.2 < centre, bending[1]
+
+
 def test_the_wheel_load_ratios_are_ordered_around_one(quick):
     for r in table_rows((quick / "ride.md").read_text(), "Mean over"):
         lo, hi, low, high = r[7:11]
@@ -112,5 +129,7 @@ def test_the_committed_block_has_every_run_and_its_figure():
     assert [r[0] for r in table_rows(block, "Mean over")] == list(ride.C_SKY)
     assert [(r[0], r[1]) for r in table_rows(block, "Per seed")] == [(s, c) for s in ride.SEEDS for c in ride.C_SKY]
     assert f"over {ride.DISTANCE / 1e3:g} km" in block
+    cases = [(f, c) for f in (0.0, *ride.BENDING) for c in ride.BENDING_C_SKY]
+    assert [(r[0], r[1]) for r in table_rows(block, "Wb RMS with the car body bending")] == cases
     assert (ROOT / "docs" / "figures" / "ride_wb_distance.png").exists()
     assert "](figures/ride_wb_distance.png)" in block

@@ -8,12 +8,15 @@ in a closed loop.
 The master is a plain loop over fmpy's FMU2Slave (as in fmu-tests/test_cosim_skyhook.py; in the
 loop it calls the FMUs' fmi2GetReal, fmi2SetReal and fmi2DoStep on preallocated buffers): every
 1 ms communication step TrainTrack's vehicle[1].body.v and .omega go to Skyhook, and its bogie[k].F
-to TrainTrack's vehicle[1].bogie[k].actuator.F. Runs: 3 seeds x c_sky in {0, 1e5, 2e5} N s/m, in two
-worker processes (results keyed by (seed, c_sky), so their order does not matter). Per run: body
-acceleration RMS raw and Wb-weighted (study/ride/wb.py, ISO 2631-4 / EN 12299), the wheel-load ratios
-R/Q of every wheelset (0.15th and 99.85th percentiles, min and max) and the body velocity RMS.
+to TrainTrack's vehicle[1].bogie[k].actuator.F. Runs: 3 seeds x c_sky in {0, 1e5, 2e5} N s/m with the
+rigid body, and seed 1 with a body that bends (model.md 3) at 8, 10 and 12 Hz, passive and at
+c_sky = 2e5 N s/m, in two worker processes (results keyed by (seed, c_sky, f_b), so their order does
+not matter). Per run: body acceleration RMS raw and Wb-weighted (study/ride/wb.py, ISO 2631-4 /
+EN 12299) at the body's centre and above both bogies, the wheel-load ratios R/Q of every wheelset
+(0.15th and 99.85th percentiles, min and max) and the body velocity RMS.
 Writes DIR/ride.md (all tables), DIR/ride_findings.md (the block of docs/results.md) and
-DIR/ride_wb_distance.png. --quick: 400 m and seed 1 only (the test of fmu-tests/test_ride.py)."""
+DIR/ride_wb_distance.png. --quick: 400 m and seed 1 only, one bending case (10 Hz, passive) (the
+test of fmu-tests/test_ride.py)."""
 
 import argparse
 import concurrent.futures
@@ -38,6 +41,10 @@ SPEED = 60.0
 DISTANCE, QUICK_DISTANCE = 5000.0, 400.0
 SEEDS, QUICK_SEEDS = (1, 2, 3), (1,)
 C_SKY = (0.0, 1e5, 2e5)
+# The car body's first bending frequencies (Hz; typical 8-12 Hz, model.md 3), each run with seed 1
+# passive and with the strongest skyhook: 6 runs beside the rigid body's 9.
+BENDING, QUICK_BENDING = (8.0, 10.0, 12.0), (10.0,)
+BENDING_C_SKY, QUICK_BENDING_C_SKY = (0.0, 2e5), (0.0,)
 F_MAX = 5e4
 # The profile repeats after rail.psd.length: longer than the route any axle covers (the last axle
 # starts 22.5 m behind the front, which runs DISTANCE), a power of two for the FFT table.
@@ -59,8 +66,11 @@ FORCES = [("bogie[1].F", "vehicle[1].bogie[1].actuator.F"), ("bogie[2].F", "vehi
 WHEELS = 4
 # TrainTrack's outputs of the loop, the two Skyhook reads first (its input buffer is their start)
 RECORDED = ([o for o, _ in LOOP] + ["vehicle[1].body.a", "train.x_front"]
-            + [f"vehicle[1].wheelset[{j}].R" for j in range(1, WHEELS + 1)])
-V, A, X, R0 = 0, 2, 3, 4         # columns of RECORDED: body v, body a, x_front, wheelset 1's R
+            + [f"vehicle[1].wheelset[{j}].R" for j in range(1, WHEELS + 1)]
+            + ["vehicle[1].body.front.a", "vehicle[1].body.rear.a"])
+V, A, X, R0 = 0, 2, 3, 4         # columns of RECORDED: body v, body a (centre), x_front, wheelset 1's R
+FRONT, REAR = R0 + WHEELS, R0 + WHEELS + 1   # the body's acceleration above bogie 1 and bogie 2
+POSITIONS = (("centre", A), ("front", FRONT), ("rear", REAR))
 
 
 class Slave:
@@ -107,12 +117,14 @@ def static_axle_load(md):
     return start["g"] * (start["vehicle.Mc"] / 4 + start["vehicle.Mt"] / 2 + start["vehicle.Mw"])
 
 
-def closed_loop(train_fmu, skyhook_fmu, seed, c_sky, distance, scratch, x0=0.0):
-    """One run from the train front at x0: (record, forces, Q) with record[k] the RECORDED outputs
-    at t = k STEP, k = 0..N, and forces[k] Skyhook's front force held over [k STEP, (k + 1) STEP]."""
-    tag = f"s{seed}c{c_sky:g}x{x0:g}"
+def closed_loop(train_fmu, skyhook_fmu, seed, c_sky, distance, scratch, x0=0.0, f_b=0.0):
+    """One run from the train front at x0 with the body's bending frequency f_b (0: rigid):
+    (record, forces, Q) with record[k] the RECORDED outputs at t = k STEP, k = 0..N, and forces[k]
+    Skyhook's front force held over [k STEP, (k + 1) STEP]."""
+    tag = f"s{seed}c{c_sky:g}x{x0:g}f{f_b:g}"
     train, sky = Slave(train_fmu, os.path.join(scratch, "tt" + tag)), Slave(skyhook_fmu, os.path.join(scratch, "sky" + tag))
-    train.start(coded(code_tables(train_fmu), {**TRAIN, "rail.psd.seed": seed, "train.x0": x0}))
+    train.start(coded(code_tables(train_fmu), {**TRAIN, "rail.psd.seed": seed, "train.x0": x0,
+                                               "vehicle.body.bending.f": f_b}))
     sky.start({"c_sky": c_sky, "F_max": F_MAX})
     # One buffer per connection: TrainTrack's outputs start with the two Skyhook reads, and the
     # forces Skyhook writes are the ones TrainTrack reads.
@@ -189,32 +201,37 @@ def metrics(record, forces, q):
             "a_low": band_rms(record[on, A], *LOW_BAND), "a_mid": band_rms(record[on, A], *MID_BAND),
             "r_lo": np.percentile(ratio, PERCENTILES[0], axis=0), "r_hi": np.percentile(ratio, PERCENTILES[1], axis=0),
             "r_min": ratio.min(axis=0), "r_max": ratio.max(axis=0), "f_peak": float(np.abs(forces).max()),
-            "q": q, "r0": record[0, R0:R0 + WHEELS].copy()}
+            "q": q, "r0": record[0, R0:R0 + WHEELS].copy(),
+            **{f"wb_{name}": rms(wb.weight(record[:, col], FS)[on]) for name, col in POSITIONS}}
 
 
 def one_run(args):
-    """A worker's task: (seed, c_sky) -> (key, metrics, curve); the curve (x_front in km, the
-    running Wb RMS and the body velocity's running RMS) only for the figure's seed."""
-    train_fmu, skyhook_fmu, seed, c_sky, distance, figure_seed = args
+    """A worker's task: (seed, c_sky, f_b) -> (key, metrics, curve); the curve (x_front in km, the
+    running Wb RMS and the body velocity's running RMS) only for the figure's seed and the rigid body."""
+    train_fmu, skyhook_fmu, seed, c_sky, f_b, distance, figure_seed = args
     scratch = tempfile.mkdtemp(prefix="traintrack_ride_")
     try:
         started = time.perf_counter()
-        record, forces, q = closed_loop(train_fmu, skyhook_fmu, seed, c_sky, distance, scratch)
+        record, forces, q = closed_loop(train_fmu, skyhook_fmu, seed, c_sky, distance, scratch, f_b=f_b)
         wall = time.perf_counter() - started
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
     m = metrics(record, forces, q)
     m["wall"] = wall
     curve = None
-    if seed == figure_seed:
+    if seed == figure_seed and f_b == 0.0:
         curve = (record[:, X] / 1e3, running_rms(wb.weight(record[:, A], FS), RUNNING_RMS),
                  running_rms(record[:, V], RUNNING_RMS))
-    return (seed, c_sky), m, curve
+    return (seed, c_sky, f_b), m, curve
 
 
-def run_all(train_fmu, skyhook_fmu, seeds, distance, workers):
-    """Every (seed, c_sky) run in `workers` processes; results by key."""
-    tasks = [(train_fmu, skyhook_fmu, s, c, distance, seeds[0]) for s in seeds for c in C_SKY]
+def run_all(train_fmu, skyhook_fmu, seeds, distance, workers, bending):
+    """Every (seed, c_sky) run with the rigid body and every (f_b, c_sky) of `bending` with the
+    first seed, in `workers` processes; results by (seed, c_sky, f_b). The bending runs go first:
+    the pool then ends on the rigid runs, which are as long and more."""
+    frequencies, sky = bending
+    tasks = ([(train_fmu, skyhook_fmu, seeds[0], c, f, distance, seeds[0]) for f in frequencies for c in sky]
+             + [(train_fmu, skyhook_fmu, s, c, 0.0, distance, seeds[0]) for s in seeds for c in C_SKY])
     results, curves = {}, {}
     with Heartbeat("[ride] closed loop", total=len(tasks)) as hb:
         hb.say(f"[ride] {len(tasks)} runs of {distance:g} m ({distance / SPEED:.1f} s in {STEP:g} s steps) "
@@ -224,7 +241,8 @@ def run_all(train_fmu, skyhook_fmu, seeds, distance, workers):
                 results[key] = m
                 if curve is not None:
                     curves[key[1]] = curve
-                hb.say(f"[ride] run {k}/{len(tasks)}: seed {key[0]}, c_sky = {key[1]:g} N s/m: "
+                body = f"bending at {key[2]:g} Hz" if key[2] else "rigid body"
+                hb.say(f"[ride] run {k}/{len(tasks)}: seed {key[0]}, c_sky = {key[1]:g} N s/m, {body}: "
                        f"Wb RMS {m['wb_rms']:.4f} m/s2 ({m['wall']:.0f} s)")
                 hb.done(k)
     return results, curves
@@ -246,10 +264,10 @@ def mean_over_seeds(results, seeds):
     """Per c_sky: every number averaged over the seeds (ratios to passive taken per seed first)."""
     out = {}
     for c in C_SKY:
-        runs = [results[(s, c)] for s in seeds]
-        m = {k: np.mean([r[k] for r in runs], axis=0) for k in ("a_rms", "wb_rms", "v_rms", "r_lo", "r_hi", "r_min", "r_max", "f_peak", "a_low", "a_mid")}
-        m["v_ratio"] = np.mean([results[(s, c)]["v_rms"] / results[(s, 0.0)]["v_rms"] for s in seeds])
-        m["wb_ratio"] = np.mean([results[(s, c)]["wb_rms"] / results[(s, 0.0)]["wb_rms"] for s in seeds])
+        runs = [results[(s, c, 0.0)] for s in seeds]
+        m = {k: np.mean([r[k] for r in runs], axis=0) for k in ("a_rms", "wb_rms", "v_rms", "r_lo", "r_hi", "r_min", "r_max", "f_peak", "a_low", "a_mid", "wb_centre", "wb_front", "wb_rear")}
+        m["v_ratio"] = np.mean([results[(s, c, 0.0)]["v_rms"] / results[(s, 0.0, 0.0)]["v_rms"] for s in seeds])
+        m["wb_ratio"] = np.mean([results[(s, c, 0.0)]["wb_rms"] / results[(s, 0.0, 0.0)]["wb_rms"] for s in seeds])
         out[c] = m
     return out
 
@@ -265,7 +283,7 @@ def seed_table(results, seeds):
     lines = [HEADER.replace("| c_sky", "| seed | c_sky").replace("|---|", "|---|---|", 1)]
     for s in seeds:
         for c in C_SKY:
-            m, passive = results[(s, c)], results[(s, 0.0)]
+            m, passive = results[(s, c, 0.0)], results[(s, 0.0, 0.0)]
             lines.append(f"| {s} " + row(c, m, m["v_rms"] / passive["v_rms"], m["wb_rms"] / passive["wb_rms"]))
     return "\n".join(lines)
 
@@ -277,6 +295,67 @@ def wheel_table(means):
     for c, m in means.items():
         lines.append(f"| {c:g} | " + " | ".join(f"{lo:.3f} / {hi:.3f}" for lo, hi in zip(m["r_lo"], m["r_hi"])) + " |")
     return "\n".join(lines)
+
+
+def position_table(means):
+    """The rigid body's Wb RMS at its centre and above its bogies (mean over seeds)."""
+    lines = ["| c_sky (N s/m) | Wb RMS centre (m/s2) | Wb RMS above bogie 1 (m/s2) | Wb RMS above bogie 2 (m/s2) | "
+             "above bogie 1 / centre | above bogie 2 / centre |", "|---|---|---|---|---|---|"]
+    for c, m in means.items():
+        lines.append(f"| {c:g} | {m['wb_centre']:.4f} | {m['wb_front']:.4f} | {m['wb_rear']:.4f} | "
+                     f"{m['wb_front'] / m['wb_centre']:.3f} | {m['wb_rear'] / m['wb_centre']:.3f} |")
+    return "\n".join(lines)
+
+
+def bending_table(results, seed, bending):
+    """Seed `seed`'s Wb RMS at the three places, rigid and bending, with ratios to the rigid body at
+    the same c_sky and, for skyhook, to the same body passive."""
+    frequencies, sky = bending
+    lines = ["| f_b (Hz) | c_sky (N s/m) | Wb RMS centre (m/s2) | above bogie 1 (m/s2) | above bogie 2 (m/s2) | "
+             "centre / rigid | bogie 1 / rigid | bogie 2 / rigid | centre / passive | bogie 1 / passive | bogie 2 / passive |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for f in (0.0, *frequencies):
+        for c in sky:
+            m, rigid, passive = results[(seed, c, f)], results[(seed, c, 0.0)], results[(seed, 0.0, f)]
+            wb_at = [m[f"wb_{name}"] for name, _ in POSITIONS]
+            to_rigid = [m[f"wb_{name}"] / rigid[f"wb_{name}"] for name, _ in POSITIONS]
+            to_passive = [m[f"wb_{name}"] / passive[f"wb_{name}"] for name, _ in POSITIONS]
+            lines.append(f"| {f:g} | {c:g} | " + " | ".join(f"{x:.4f}" for x in wb_at) + " | "
+                         + " | ".join(f"{x:.3f}" for x in to_rigid + to_passive) + " |")
+    return "\n".join(lines)
+
+
+def bending_summary(means, results, seed, bending):
+    """What the body's bending changes, in words, from the tables' numbers."""
+    frequencies, sky = bending
+    p = means[0.0]
+    bogies = max(p["wb_front"], p["wb_rear"]) / p["wb_centre"]
+    text = (f" At the places passengers sit: the rigid body's Wb RMS above the bogies is up to {bogies:.2f}x its "
+            f"centre's (passive), where pitch adds to bounce.")
+    ratio = {name: [results[(seed, 0.0, f)][f"wb_{name}"] / results[(seed, 0.0, 0.0)][f"wb_{name}"] for f in frequencies]
+             for name, _ in POSITIONS}
+    listed = " / ".join(f"{f:g}" for f in frequencies)
+    def join(xs):
+        return " / ".join(f"{x:.2f}" for x in xs)
+    text += (f" With the body bending at f_b = {listed} Hz (seed {seed}, zeta = 0.02) the passive Wb RMS at the "
+             f"centre is {join(ratio['centre'])} times the rigid body's, above bogie 1 {join(ratio['front'])} and above "
+             f"bogie 2 {join(ratio['rear'])} times: the mode has phi = 1 at the centre and phi(+-a) = -0.51 above the "
+             f"bogies, so its motion shows at the centre, in the band where |Wb| is about 1, and hardly above the bogies")
+    centre = ratio["centre"]
+    if len(centre) > 1:
+        falling = all(a > b for a, b in zip(centre, centre[1:]))
+        text += ("; the lower f_b, the larger the centre's increase." if falling else
+                 "; the centre's increase is not monotonic in f_b.")
+    else:
+        text += "."
+    c = sky[-1]
+    if c:
+        sky_centre = [results[(seed, c, f)]["wb_centre"] / results[(seed, 0.0, f)]["wb_centre"] for f in frequencies]
+        rigid_centre = results[(seed, c, 0.0)]["wb_centre"] / results[(seed, 0.0, 0.0)]["wb_centre"]
+        text += (f" Skyhook at c_sky = {c:g} N s/m lowers the centre's Wb RMS to {rigid_centre:.2f} of passive for the "
+                 f"rigid body and to {join(sky_centre)} with bending: it senses the rigid motion only (body.v, "
+                 f"body.omega) and pushes where phi = -0.51, so the bending it adds at the centre stays less damped.")
+    return text
 
 
 def figure(curves, results, seed, distance, path):
@@ -293,7 +372,7 @@ def figure(curves, results, seed, distance, path):
     for c in C_SKY:
         name = "passive (c_sky = 0)" if c == 0.0 else f"skyhook, c_sky = {c:g} N s/m"
         xs, wb_run, v_run = curves[c]
-        m = results[(seed, c)]
+        m = results[(seed, c, 0.0)]
         lw = 1.2 if c == 0.0 else 0.8
         top.plot(xs[on], wb_run[on], color=colours[c], lw=lw, label=f"{name}: Wb RMS {m['wb_rms']:.4f} m/s$^2$ {since}")
         middle.plot(xs[on], 1e3 * v_run[on], color=colours[c], lw=lw,
@@ -350,14 +429,19 @@ def summary(means):
             f"c_sky (passive {p['r_lo'].min():.2f} to {p['r_hi'].max():.2f}).")
 
 
-def write_outputs(results, curves, seeds, distance, out, extent):
+def write_outputs(results, curves, seeds, distance, out, extent, bending):
     """The report and the findings; `extent`: the FMU's code of the endless track (its text names it)."""
     means = mean_over_seeds(results, seeds)
     text = intro(seeds, distance, next(iter(results.values()))["q"], extent)
     mean_part = f"Mean over {len(seeds)} seed(s) (ratios to passive per seed, then averaged):\n\n{mean_table(means)}"
     seed_part = f"Per seed:\n\n{seed_table(results, seeds)}"
     wheel_part = f"R/Q per wheelset (mean over seeds):\n\n{wheel_table(means)}"
-    text += " " + summary(means)
+    position_part = (f"Wb RMS at the rigid body's centre and above its bogies (xi = +-a), averaged over the seeds:\n\n"
+                     f"{position_table(means)}")
+    bending_part = (f"Wb RMS with the car body bending (model.md 3: f_b, zeta = 0.02), seed {seeds[0]}, at the centre "
+                    f"and above the bogies; ratios to the rigid body at the same c_sky and to the same body passive:\n\n"
+                    f"{bending_table(results, seeds[0], bending)}")
+    text += " " + summary(means) + bending_summary(means, results, seeds[0], bending)
     check = max(abs(m["wb_fft"] / m["wb_rms"] - 1) for m in results.values())
     start = max(np.abs(m["r0"] / m["q"] - 1).max() for m in results.values())
     text += (f" Checks: weighting the same stretches in the frequency domain with the exact analogue |Wb| "
@@ -366,9 +450,9 @@ def write_outputs(results, curves, seeds, distance, out, extent):
     figure(curves, results, seeds[0], distance, os.path.join(out, "ride_wb_distance.png"))
     with open(os.path.join(out, "ride.md"), "w") as f:
         f.write(f"# A ride over a line: passive vs skyhook\n\n{text}\n\n{mean_part}\n\n{seed_part}\n\n{wheel_part}\n\n"
-                f"![](ride_wb_distance.png)\n")
+                f"{position_part}\n\n{bending_part}\n\n![](ride_wb_distance.png)\n")
     with open(os.path.join(out, "ride_findings.md"), "w") as f:
-        f.write(f"{text}\n\n{mean_part}\n\n{seed_part}\n\n{wheel_part}\n")
+        f.write(f"{text}\n\n{mean_part}\n\n{seed_part}\n\n{wheel_part}\n\n{position_part}\n\n{bending_part}\n")
     return mean_table(means)
 
 
@@ -382,10 +466,11 @@ def main(argv=None):
     a = p.parse_args(argv)
     os.makedirs(a.out, exist_ok=True)
     seeds, distance = (QUICK_SEEDS, QUICK_DISTANCE) if a.quick else (SEEDS, DISTANCE)
+    bending = (QUICK_BENDING, QUICK_BENDING_C_SKY) if a.quick else (BENDING, BENDING_C_SKY)
     started = time.perf_counter()
-    results, curves = run_all(os.path.abspath(a.fmu), os.path.abspath(a.skyhook), seeds, distance, a.workers)
+    results, curves = run_all(os.path.abspath(a.fmu), os.path.abspath(a.skyhook), seeds, distance, a.workers, bending)
     extent = code_of(code_tables(a.fmu), "track.extent", ENDLESS)
-    table = write_outputs(results, curves, seeds, distance, a.out, extent)
+    table = write_outputs(results, curves, seeds, distance, a.out, extent, bending)
     print(f"[ride] {len(results)} closed-loop runs in {time.perf_counter() - started:.0f} s, mean over seeds:\n{table}", flush=True)
     return 0
 
