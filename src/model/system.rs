@@ -107,7 +107,7 @@ impl PhysicalBounds {
         }
     }
 
-    /// The bound of vehicle DOF `dof` (0..10 within a vehicle): a length for bounces, an angle
+    /// The bound of vehicle DOF `dof` (0..DOFS within a vehicle): a length for bounces, an angle
     /// for pitches.
     pub fn vehicle_dof(&self, v: &VehicleConfig, dof: usize) -> f64 {
         match dof {

@@ -26,13 +26,13 @@ impl Axle {
         Self::new(WHEELSETS * vehicle + wheelset)
     }
 
-    /// Index of this wheelset's DOF V_j in the train's vehicle vector (10 DOFs per vehicle).
+    /// Index of this wheelset's DOF V_j in the train's vehicle vector (DOFS per vehicle).
     pub fn dof(&self) -> usize {
         vehicle_dof(self.vehicle, wheelset_dof(self.wheelset))
     }
 }
 
-/// Index of DOF `dof` (0..10) of vehicle i in the train's vehicle vector.
+/// Index of DOF `dof` (0..DOFS) of vehicle i in the train's vehicle vector.
 pub fn vehicle_dof(vehicle: usize, dof: usize) -> usize {
     DOFS * vehicle + dof
 }

@@ -2,7 +2,7 @@
 //! for the current iteration (two-way: k = kH, f = 0; one-way: the same or, in flight, k = 0 and
 //! f = -Q; nonlinear: Newton's tangent).
 //!
-//! The vehicle (all ten DOFs) is eliminated: with A_vv = K + a0 M + a1 C + E diag(k) Eᵀ, where E
+//! The vehicle (all its DOFs) is eliminated: with A_vv = K + a0 M + a1 C + E diag(k) Eᵀ, where E
 //! selects the wheelsets, T0 = diag(k) - diag(k) Eᵀ A_vv⁻¹ E diag(k) and T1 = T2 = 0.
 
 use super::{Matrix4, RailUnderWheels, SingularVehicle, Spring, Vector4, VehiclePrediction, VehicleStep};
@@ -16,7 +16,7 @@ type VehicleByWheels = SMatrix<f64, DOFS, WHEELSETS>;
 /// springs, inverted once, and each vehicle's current linearisation.
 ///
 /// The springs enter as a rank-4 update, A_vv = B + E Kd Eᵀ (Kd = diag(k)), so a new
-/// linearisation costs a 4x4 inverse, not a 10x10 one (push-through Woodbury, valid for k = 0):
+/// linearisation costs a 4x4 inverse, not an 11x11 one (push-through Woodbury, valid for k = 0):
 /// A_vv⁻¹ = B⁻¹ - B⁻¹E S EᵀB⁻¹ with S = Kd (I + G Kd)⁻¹ and G = Eᵀ B⁻¹ E.
 #[derive(Clone, Debug)]
 pub struct SpringCoupling {

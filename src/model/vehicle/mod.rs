@@ -18,7 +18,7 @@ mod suspension;
 pub use bending::BodyBending;
 pub use suspension::{matrices, VehicleMatrices};
 
-/// One 10-DOF vehicle (Shinkansen data, model.md section 3).
+/// One vehicle (Shinkansen data, model.md section 3): ten DOFs, and the body's bending.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct VehicleConfig {
     /// Body mass Mc, kg.
