@@ -146,10 +146,24 @@ def free_vibration_peak(model, L, r, var):
     return float(np.max(np.abs(x[turning]))) if turning.size else float("nan")
 
 
+def oscillation_peak(x):
+    """The largest |x| at a turning point after x first crosses zero (NaN if there is none): the
+    free vibration's peak about the rest state. Not the window's first sample, nor a turning point
+    before the crossing: until it crosses, x still returns from the deflection it had on the track
+    (at 60 and 90 m/s that return spans the window's start, and a wiggle on it can turn)."""
+    crossed = np.flatnonzero(np.sign(x) != np.sign(x[0]))
+    if not crossed.size:
+        return float("nan")
+    slope = np.diff(x)
+    turning = np.flatnonzero(slope[:-1] * slope[1:] < 0) + 1
+    turning = turning[turning > crossed[0]]
+    return float(np.max(np.abs(x[turning]))) if turning.size else float("nan")
+
+
 def free_vibration_change(model, L, H, R, var):
     """Free vibration of vehicle 1 after leaving, low-passed at BODY_LOWPASS: amplitude change
-    Hertz vs rigid (%), and the lag of Hertz behind rigid in s and in degrees of the dominant
-    frequency of rigid."""
+    Hertz vs rigid (%) of the oscillation peaks, and the lag of Hertz behind rigid in s and in
+    degrees of the dominant frequency of rigid."""
     m = free_vibration(model, L, R)
     if m.sum() < 50:                                  # the run ends before vehicle 1 has left
         return dict.fromkeys(("amplitude %", "lag s", "phase deg", "f Hz"), float("nan"))
@@ -157,8 +171,8 @@ def free_vibration_change(model, L, H, R, var):
     xH, xR = an.lowpass(t, H[var][m], BODY_LOWPASS), an.lowpass(t, R[var][m], BODY_LOWPASS)
     f0 = an.dominant_frequency(t, xR, fmin=0.3, fmax=BODY_LOWPASS)
     lag, _ = an.xcorr_lag(t, xH, xR, min(0.5 / f0, 0.5))
-    return {"amplitude %": an.pct(an.peak(xH), an.peak(xR)), "lag s": lag, "phase deg": 360 * lag * f0,
-            "f Hz": f0}
+    return {"amplitude %": an.pct(oscillation_peak(xH), oscillation_peak(xR)), "lag s": lag,
+            "phase deg": 360 * lag * f0, "f Hz": f0}
 
 
 def wheelset_local(model, L, r):
