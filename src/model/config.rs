@@ -314,6 +314,13 @@ mod tests {
         c.solver.dt = 0.1;
         c.validate().expect("a standing train has no limit");
         let mut c = Config::default();
+        c.vehicle.bending_f = 0.5;
+        let e = c.validate().unwrap_err();
+        assert_eq!(e.field, "vehicle.body.bending.f", "{e}");
+        assert!(e.expected.contains("0 (a rigid body) or 1..=100 Hz"), "{e}");
+        c.vehicle.bending_f = 1.0;
+        c.validate().expect("the lowest bending frequency is accepted");
+        let mut c = Config::default();
         c.track.length = 1e308;
         let e = c.validate().unwrap_err();
         assert_eq!(e.field, "track.length", "{e}");
