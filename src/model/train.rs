@@ -26,13 +26,13 @@ impl Axle {
         Self::new(WHEELSETS * vehicle + wheelset)
     }
 
-    /// Index of this wheelset's DOF V_j in the train's vehicle vector (10 DOFs per vehicle).
+    /// Index of this wheelset's DOF V_j in the train's vehicle vector (DOFS per vehicle).
     pub fn dof(&self) -> usize {
         vehicle_dof(self.vehicle, wheelset_dof(self.wheelset))
     }
 }
 
-/// Index of DOF `dof` (0..10) of vehicle i in the train's vehicle vector.
+/// Index of DOF `dof` (0..DOFS) of vehicle i in the train's vehicle vector.
 pub fn vehicle_dof(vehicle: usize, dof: usize) -> usize {
     DOFS * vehicle + dof
 }
@@ -149,9 +149,9 @@ mod tests {
     #[test]
     fn axles_map_to_their_vehicle_and_wheelset_dof() {
         let a = Axle::new(9);
-        assert_eq!((a.vehicle, a.wheelset, a.dof()), (2, 1, 27));
+        assert_eq!((a.vehicle, a.wheelset, a.dof()), (2, 1, 30));
         assert_eq!(Axle::of(2, 1), a);
-        assert_eq!(vehicle_dofs(2), 20..30);
+        assert_eq!(vehicle_dofs(2), 22..33);
         assert_eq!(vehicle_axles(2), 8..12);
     }
 
