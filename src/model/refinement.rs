@@ -44,6 +44,11 @@ impl Refinement {
         self.dt * 0.5f64.powi(k as i32)
     }
 
+    /// Whether h is one of the steps in use, dt / 2^k for some k <= max.
+    pub fn is_halving(&self, h: f64) -> bool {
+        (0..=self.max).any(|k| self.step(k) == h)
+    }
+
     /// Whether a step of h moves a train at `speed` at most 1/10 of the shortest irregularity.
     fn resolves(&self, h: f64, speed: f64) -> bool {
         self.shortest

@@ -596,7 +596,85 @@ impl BandLdlt {
         }
         InverseBand::from_upper(n, width, &upper)
     }
+
+    /// The band of [`Self::inverse_band`] with no row computed yet: [`Self::fill_inverse_rows`]
+    /// computes the rows that a step reads (only computed rows may be read). For a step length
+    /// used once or a few times, where computing the whole band would cost many steps.
+    pub fn inverse_on_demand(&self, width: usize) -> InverseBand {
+        InverseBand::on_demand(self.dim(), width.min(self.dim() - 1).max(self.half_band))
+    }
+
+    /// `band` made this factor's band of [`Self::inverse_on_demand`], in its own buffers: its
+    /// stale rows are not cleared, since no row is read before it is computed.
+    pub fn reuse_on_demand(&self, band: &mut InverseBand, width: usize) {
+        let (n, width) = (self.dim(), width.min(self.dim() - 1).max(self.half_band));
+        band.n = n;
+        band.width = width;
+        band.rows.resize(n * (2 * width + 1), 0.0);
+        band.filled.clear();
+        band.filled.resize(n.div_ceil(INVERSE_BLOCK), false);
+        band.scratch.resize(2 * width + INVERSE_BLOCK, [0.0; INVERSE_BLOCK]);
+    }
+
+    /// Computes the rows of `band` in the block of [`INVERSE_BLOCK`] rows that holds row j, unless
+    /// they are computed already. The block's unit columns are solved together over the rows from
+    /// `width` before the block to 2 `width` past it only: beyond the band A⁻¹'s columns have
+    /// decayed below the tolerance the width was chosen for, so the truncation changes no stored
+    /// entry by more than about that tolerance of its column's peak. Each row's values depend on
+    /// its block alone, not on which rows were asked for before. No allocation.
+    pub fn fill_inverse_rows(&self, band: &mut InverseBand, j: usize) {
+        let block = j / INVERSE_BLOCK;
+        if band.filled.get(block).is_none_or(|&f| f) {
+            return;
+        }
+        let (n, hb, width) = (self.dim(), self.half_band, band.width);
+        let w = hb + 1;
+        let start = block * INVERSE_BLOCK;
+        let lanes = INVERSE_BLOCK.min(n - start);
+        let top = (start + INVERSE_BLOCK - 1 + width).min(n - 1);
+        let bottom = start.saturating_sub(width);
+        let x = &mut band.scratch[..=top - bottom];
+        x.fill([0.0; INVERSE_BLOCK]);
+        // Forward: L y = e_c for the block's columns (zero above the block).
+        for i in start..=top {
+            let r = &self.lower[i * w..(i + 1) * w];
+            let mut v = x[i - bottom];
+            if i < start + lanes {
+                v[i - start] = 1.0;
+            }
+            for m in (1..=hb.min(i - start)).rev() {
+                let before = x[i - m - bottom];
+                for c in 0..INVERSE_BLOCK {
+                    v[c] -= r[m] * before[c];
+                }
+            }
+            x[i - bottom] = v;
+        }
+        // Backward: D Lᵀ z = y, from the truncation down to `width` before the block.
+        for i in (bottom..=top).rev() {
+            let r = &self.below[i * w..(i + 1) * w];
+            let mut v = x[i - bottom].map(|y| y * self.inv_diag[i]);
+            for m in (1..=hb.min(top - i)).rev() {
+                let after = x[i + m - bottom];
+                for c in 0..INVERSE_BLOCK {
+                    v[c] -= r[m] * after[c];
+                }
+            }
+            x[i - bottom] = v;
+        }
+        let stride = 2 * width + 1;
+        for c in 0..lanes {
+            let row = start + c;
+            for k in row.saturating_sub(width)..=(row + width).min(n - 1) {
+                band.rows[row * stride + k + width - row] = x[k - bottom][c];
+            }
+        }
+        band.filled[block] = true;
+    }
 }
+
+/// Rows of an on-demand inverse band computed together (one SIMD lane each).
+pub const INVERSE_BLOCK: usize = 8;
 
 /// The band of a symmetric inverse, |i - j| <= width, stored by full rows so that any column
 /// (= row, by symmetry) is one contiguous slice; zero beyond the band.
@@ -606,9 +684,28 @@ pub struct InverseBand {
     width: usize,
     /// rows[i * (2 width + 1) + (j + width - i)] = Z[i][j].
     rows: Vec<f64>,
+    /// For a band computed on demand, whether each block of [`INVERSE_BLOCK`] rows is computed
+    /// (empty for a complete band), and the block solve's workspace.
+    filled: Vec<bool>,
+    scratch: Vec<[f64; INVERSE_BLOCK]>,
 }
 
 impl InverseBand {
+    fn on_demand(n: usize, width: usize) -> Self {
+        Self {
+            n,
+            width,
+            rows: vec![0.0; n * (2 * width + 1)],
+            filled: vec![false; n.div_ceil(INVERSE_BLOCK)],
+            scratch: vec![[0.0; INVERSE_BLOCK]; 2 * width + INVERSE_BLOCK],
+        }
+    }
+
+    /// Whether every row is computed (a band from [`BandLdlt::inverse_band`]).
+    pub fn is_complete(&self) -> bool {
+        self.filled.is_empty()
+    }
+
     fn from_upper(n: usize, width: usize, upper: &[f64]) -> Self {
         let stride = 2 * width + 1;
         let mut rows = vec![0.0; n * stride];
@@ -619,7 +716,13 @@ impl InverseBand {
                 rows[(i + d) * stride + width - d] = z;
             }
         }
-        Self { n, width, rows }
+        Self {
+            n,
+            width,
+            rows,
+            filled: Vec::new(),
+            scratch: Vec::new(),
+        }
     }
 
     pub fn width(&self) -> usize {
@@ -834,6 +937,42 @@ mod tests {
         }
         let (first, col) = narrow.column(n - 1);
         assert_eq!((first, col.len()), (n - 6, 6));
+    }
+
+    #[test]
+    fn rows_computed_on_demand_are_the_whole_bands_rows_to_rounding() {
+        // The sample's inverse decays by about 4x per DOF: at width 36 (as the inverse tolerance
+        // would choose it, 1e-17 of the peak at 28 DOFs plus a margin) the truncated solves drop
+        // terms below the rounding of the entries.
+        let n = 123;
+        let f = BandLdlt::factor(&sample(n)).unwrap();
+        let (width, whole) = (36, f.inverse_band(36));
+        assert!(
+            whole.get(60, 88).abs() < 1e-17 * whole.get(60, 60),
+            "decayed within the band"
+        );
+        let mut band = f.inverse_on_demand(width);
+        assert!(!band.is_complete() && whole.is_complete());
+        // Asked in an order that splits blocks, and a block twice: each row's values depend on
+        // its block alone.
+        for j in [40, 3, 122, 41, 0, 77].into_iter().chain(0..n) {
+            f.fill_inverse_rows(&mut band, j);
+        }
+        let mut reused = f.inverse_on_demand(width);
+        f.reuse_on_demand(&mut reused, width);
+        for j in (0..n).rev() {
+            f.fill_inverse_rows(&mut reused, j);
+        }
+        for j in 0..n {
+            let ((first, want), (f1, got), (f2, again)) = (whole.column(j), band.column(j), reused.column(j));
+            assert_eq!((first, want.len()), (f1, got.len()));
+            assert_eq!(f2, f1);
+            let peak = want.iter().fold(0.0_f64, |m, z| m.max(z.abs()));
+            for (i, ((w, g), a)) in want.iter().zip(got).zip(again).enumerate() {
+                assert!((w - g).abs() <= 4e-16 * peak, "Z[{}][{j}]: {g:e} vs {w:e}", first + i);
+                assert_eq!(g.to_bits(), a.to_bits(), "Z[{}][{j}] depends on the order", first + i);
+            }
+        }
     }
 
     #[test]

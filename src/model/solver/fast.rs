@@ -35,6 +35,16 @@ use crate::model::track::{Shape, Track};
 use crate::model::train::{vehicle_axles, vehicle_dof, vehicle_dofs, Axle};
 use crate::model::vehicle::{wheelset_dof, Vector10, DOFS};
 
+/// How a stepper's band of A⁻¹ is computed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Band {
+    /// Whole, at set-up (a step length that is used for many steps).
+    Whole,
+    /// Row blocks as the axles reach them, to within the inverse tolerance of the whole band's
+    /// values (a step length used for one step or a few).
+    OnDemand,
+}
+
 #[derive(Clone, Debug)]
 pub struct FastStepper {
     nm: Newmark,
@@ -81,12 +91,15 @@ struct Workspace {
 }
 
 impl FastStepper {
-    /// The stepper for step length nm.h, if its band of A⁻¹ fits in `max_inverse_bytes`.
+    /// The stepper for step length nm.h, if its band of A⁻¹ fits in `max_inverse_bytes`; the
+    /// band computed whole, or on demand: only the rows under the axles of each step, as it
+    /// is taken (for a step length that recurs seldom, such as a call's shortened last step).
     pub fn new(
         sys: &System,
         nm: Newmark,
         settings: &SolverSettings,
         max_inverse_bytes: usize,
+        band: Band,
     ) -> Result<Self, SetupError> {
         let (factor, width, bytes) = factor_and_band(sys, &nm, settings)?;
         if bytes > max_inverse_bytes {
@@ -97,7 +110,10 @@ impl FastStepper {
                 limit: max_inverse_bytes,
             });
         }
-        let inverse = factor.inverse_band(width);
+        let inverse = match band {
+            Band::Whole => factor.inverse_band(width),
+            Band::OnDemand => factor.inverse_on_demand(width),
+        };
         let (n, axles, vehicles) = (sys.track.dofs(), sys.train.axles(), sys.train.vehicles);
         let coupling = sys
             .law
@@ -136,6 +152,39 @@ impl FastStepper {
         })
     }
 
+    /// This stepper's buffers made the machinery of another step length whose band is computed
+    /// on demand (a shortened last step replacing an earlier one: no allocation for its band when
+    /// it is no wider, no workspace built again). On an error the stepper must be dropped.
+    pub fn renew(
+        &mut self,
+        sys: &System,
+        nm: Newmark,
+        settings: &SolverSettings,
+        max_inverse_bytes: usize,
+    ) -> Result<(), SetupError> {
+        let (factor, width, bytes) = factor_and_band(sys, &nm, settings)?;
+        if bytes > max_inverse_bytes {
+            return Err(SetupError::InverseTooLarge {
+                width,
+                dofs: factor.dim(),
+                bytes,
+                limit: max_inverse_bytes,
+            });
+        }
+        self.coupling = sys
+            .law
+            .coupling(&sys.vehicle, &nm, sys.train.vehicles)
+            .map_err(|_| SetupError::SingularVehicle)?;
+        factor.reuse_on_demand(&mut self.inverse, width);
+        (self.nm, self.factor) = (nm, factor);
+        Ok(())
+    }
+
+    /// Whether this stepper computes its band on demand.
+    pub fn on_demand(&self) -> bool {
+        !self.inverse.is_complete()
+    }
+
     /// Bytes held by the stored band of A⁻¹ (the stepper's dominant memory).
     pub fn inverse_bytes(&self) -> usize {
         self.inverse.bytes()
@@ -144,6 +193,7 @@ impl FastStepper {
     /// One Newmark step of length nm.h to the contact set's instant, the contact law iterated to
     /// convergence; the contact set ends with the converged contact states.
     pub fn advance(&mut self, sys: &System, contacts: &mut ContactSet, state: &mut State) -> Result<(), StepFailure> {
+        self.fill_inverse(&contacts.on_track);
         self.predict(sys, contacts, state);
         self.start_at_prediction(contacts);
         self.flexibility(&contacts.on_track);
@@ -168,6 +218,19 @@ impl FastStepper {
         }
         self.finish(sys, contacts, state);
         Ok(())
+    }
+
+    /// For a band computed on demand, its rows that this step reads (those of the on-track axles'
+    /// DOFs: F's entries and the columns of A⁻¹ Φᵀ g are read from them).
+    fn fill_inverse(&mut self, on_track: &[(Axle, Shape)]) {
+        if self.inverse.is_complete() {
+            return;
+        }
+        for (_, s) in on_track {
+            for b in 0..4 {
+                self.factor.fill_inverse_rows(&mut self.inverse, s.dof(b));
+            }
+        }
     }
 
     /// Predictors of track and vehicles, z0 = A⁻¹ b0, u0 at the axles, the rail under the wheels.

@@ -10,7 +10,7 @@ use super::numerics::newmark::Newmark;
 use super::settings::{SolverKind, SolverSettings};
 use super::state::State;
 use super::system::System;
-use fast::FastStepper;
+use fast::{Band, FastStepper};
 use std::fmt;
 
 /// Why the machinery of a step length could not be built.
@@ -116,7 +116,13 @@ impl Steppers {
         }
         cache.push((
             settings.dt.to_bits(),
-            build(sys, Newmark::new(settings.dt), settings, settings.max_inverse_bytes)?,
+            build(
+                sys,
+                Newmark::new(settings.dt),
+                settings,
+                settings.max_inverse_bytes,
+                Band::Whole,
+            )?,
         ));
         Ok(Self { cache })
     }
@@ -155,17 +161,23 @@ impl Steppers {
             return Ok(last);
         }
         let settings = &sys.config.solver;
-        if self.cache.len() == settings.stepper_cache {
+        let evicted = (self.cache.len() == settings.stepper_cache).then(|| {
             let keep = in_use.to_bits();
             let oldest = self.cache.iter().position(|(k, _)| *k != keep).unwrap_or(0);
-            self.cache.remove(oldest);
-        }
-        let stepper = build(
-            sys,
-            Newmark::new(h),
-            settings,
-            settings.max_inverse_bytes.saturating_sub(self.inverse_bytes()),
-        )?;
+            self.cache.remove(oldest).1
+        });
+        let limit = settings.max_inverse_bytes.saturating_sub(self.inverse_bytes());
+        // A step in use (dt / 2^k) runs for many steps: its whole band. Any other length (a
+        // shortened last step, its pieces, a retry's substeps) computes only the rows it reads,
+        // in the buffers of the one it replaces when that was one too.
+        let stepper = match (sys.refinement.is_halving(h), evicted) {
+            (true, _) => build(sys, Newmark::new(h), settings, limit, Band::Whole)?,
+            (false, Some(Stepper::Fast(mut fast))) if fast.on_demand() => {
+                fast.renew(sys, Newmark::new(h), settings, limit)?;
+                Stepper::Fast(fast)
+            }
+            (false, _) => build(sys, Newmark::new(h), settings, limit, Band::OnDemand)?,
+        };
         self.cache.push((key, stepper));
         Ok(self.cache.len() - 1)
     }
@@ -201,9 +213,10 @@ fn build(
     nm: Newmark,
     settings: &SolverSettings,
     max_inverse_bytes: usize,
+    band: Band,
 ) -> Result<Stepper, SetupError> {
     Ok(match settings.method {
-        SolverKind::Fast => Stepper::Fast(Box::new(FastStepper::new(sys, nm, settings, max_inverse_bytes)?)),
+        SolverKind::Fast => Stepper::Fast(Box::new(FastStepper::new(sys, nm, settings, max_inverse_bytes, band)?)),
         SolverKind::Reference => Stepper::Reference(nm),
     })
 }
