@@ -94,6 +94,9 @@ pub struct Variable {
     pub start: Option<String>,
     pub min: Option<String>,
     pub max: Option<String>,
+    /// For a Real whose min is 0, the smallest positive value accepted (0 is, and so is
+    /// anything from this up: a damping that may be 0, undamped, but not denormal-small).
+    pub smallest_positive: Option<String>,
     #[serde(default)]
     pub dependencies: Vec<String>,
     pub initial_dependencies: Option<Vec<String>>,

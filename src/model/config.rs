@@ -8,7 +8,7 @@ use super::defaults;
 use super::irregularity::{RailConfig, STEPS_PER_IRREGULARITY};
 use super::refinement::Refinement;
 use super::settings::SolverSettings;
-use super::validation::{finite, in_range, non_negative, number, reject, ConfigError};
+use super::validation::{finite, in_range, number, reject, ConfigError};
 use serde::{Deserialize, Serialize};
 
 pub use super::limits::{MAX_ELEMENTS, MAX_TRACK_LENGTH, MAX_VEHICLES};
@@ -158,11 +158,11 @@ impl Config {
             // The discrete supports have no Winkler layer: k and c are unused there.
             Support::Continuous => {
                 in_range("track.k", t.k)?;
-                non_negative("track.c", t.c)?;
+                in_range("track.c", t.c)?;
             }
             Support::TwoLayer | Support::ThreeLayer => {}
         }
-        non_negative("track.mu", t.mu)?;
+        in_range("track.mu", t.mu)?;
         // The window's own checks (at least one period, within the element limit) need the
         // period and the train: System::new makes them.
         in_range("track.window.margin", t.window_margin)?;
@@ -191,8 +191,8 @@ impl Config {
         for (name, x) in [("vehicle.a", v.a), ("vehicle.b", v.b), ("vehicle.length", v.length)] {
             in_range(name, x)?;
         }
-        non_negative("vehicle.c1", v.c1)?;
-        non_negative("vehicle.c2", v.c2)?;
+        in_range("vehicle.c1", v.c1)?;
+        in_range("vehicle.c2", v.c2)?;
         if v.b >= v.a {
             return Err(reject(
                 "vehicle.b",

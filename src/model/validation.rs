@@ -53,13 +53,18 @@ pub fn non_negative(field: &str, x: f64) -> Result<(), ConfigError> {
 }
 
 /// Within the range variables.json declares for the Real parameter `field` (its min/max, e.g. a
-/// stiffness's physical lower bound); "at least min" when the maximum is the largest double.
+/// stiffness's physical lower bound, and for a damping that may be 0 its smallest positive
+/// value); "at least min" when the maximum is the largest double.
 pub fn in_range(field: &str, x: f64) -> Result<(), ConfigError> {
     let (min, max, _) = super::limits::range(field).unwrap_or_else(|| panic!("{field} is a Real parameter"));
-    if x.is_finite() && (min..=max).contains(&x) {
+    let smallest = super::limits::smallest_positive(field);
+    let above_smallest = smallest.is_none_or(|s| x == 0.0 || x >= s);
+    if x.is_finite() && (min..=max).contains(&x) && above_smallest {
         return Ok(());
     }
-    let expected = if max == f64::MAX {
+    let expected = if let Some(s) = smallest {
+        format!("0 or a finite number within [{}, {}]", number(s), number(max))
+    } else if max == f64::MAX {
         format!("a finite number of at least {}", number(min))
     } else {
         format!("a finite number within [{}, {}]", number(min), number(max))

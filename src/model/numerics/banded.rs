@@ -643,9 +643,8 @@ impl BandLdlt {
                 v[i - start] = 1.0;
             }
             for m in (1..=hb.min(i - start)).rev() {
-                let before = x[i - m - bottom];
-                for c in 0..INVERSE_BLOCK {
-                    v[c] -= r[m] * before[c];
+                for (vc, bc) in v.iter_mut().zip(x[i - m - bottom]) {
+                    *vc -= r[m] * bc;
                 }
             }
             x[i - bottom] = v;
@@ -655,18 +654,21 @@ impl BandLdlt {
             let r = &self.below[i * w..(i + 1) * w];
             let mut v = x[i - bottom].map(|y| y * self.inv_diag[i]);
             for m in (1..=hb.min(top - i)).rev() {
-                let after = x[i + m - bottom];
-                for c in 0..INVERSE_BLOCK {
-                    v[c] -= r[m] * after[c];
+                for (vc, ac) in v.iter_mut().zip(x[i + m - bottom]) {
+                    *vc -= r[m] * ac;
                 }
             }
             x[i - bottom] = v;
         }
         let stride = 2 * width + 1;
-        for c in 0..lanes {
-            let row = start + c;
-            for k in row.saturating_sub(width)..=(row + width).min(n - 1) {
-                band.rows[row * stride + k + width - row] = x[k - bottom][c];
+        for (c, row) in (start..start + lanes).enumerate() {
+            let first = row.saturating_sub(width);
+            let stored = &mut band.rows[row * stride + first + width - row..];
+            for (z, solved) in stored
+                .iter_mut()
+                .zip(&x[first - bottom..=(row + width).min(n - 1) - bottom])
+            {
+                *z = solved[c];
             }
         }
         band.filled[block] = true;

@@ -16,7 +16,7 @@
 
 use super::super::defaults;
 use super::super::numerics::banded::{SymBand, HALF_BAND};
-use super::super::validation::{in_range, non_negative, number, reject, ConfigError};
+use super::super::validation::{in_range, number, reject, ConfigError};
 use serde::{Deserialize, Serialize};
 
 /// The support under the rail (`track.support`; its codes and `Default`, the start, are the seam's).
@@ -155,7 +155,7 @@ impl SleeperConfig {
             ("track.ballast.shear.k", self.shear_k),
             ("track.ballast.shear.c", self.shear_c),
         ] {
-            non_negative(field, x)?;
+            in_range(field, x)?;
         }
         match (support, section) {
             (Support::Continuous, _) | (_, None) => Ok(()),
