@@ -80,15 +80,15 @@ fn braking_follows_the_closed_form_kinematics_and_stops() {
 /// accelerates out of that range is stopped with an error, and the failed call is undone.
 #[test]
 fn an_accelerating_rigid_train_stops_at_the_edge_of_its_stable_range() {
-    // At dt = 1.25e-4 rigid contact is stable up to sqrt(8 / 1.25e-4) = 253 m/s; speed is at
-    // most 250 m/s.
+    // At dt = 1.4e-4 rigid contact is stable up to sqrt(8 / 1.4e-4) = 239 m/s, below the
+    // largest speed, 250 m/s.
     let c = Config {
         contact: ContactModel::Rigid,
         vehicles: 1,
-        speed: 250.0,
+        speed: 230.0,
         x0: -30.0,
         solver: traintrack::model::SolverSettings {
-            dt: 1.25e-4,
+            dt: 1.4e-4,
             ..Default::default()
         },
         ..Config::default()
@@ -104,6 +104,36 @@ fn an_accelerating_rigid_train_stops_at_the_edge_of_its_stable_range() {
         "{e}"
     );
     assert_eq!(sim.state(), &before, "the failed call changes nothing");
+}
+
+/// A train that would accelerate past 250 m/s (speed's max) is refused before the call
+/// changes anything, naming the speeds and the range; a call that ends at 250 m/s runs.
+#[test]
+fn a_train_cannot_accelerate_past_the_largest_speed() {
+    let c = Config {
+        vehicles: 1,
+        speed: 245.0,
+        x0: -30.0,
+        ..Config::default()
+    };
+    let mut sim = Simulation::new(&c).unwrap();
+    sim.inputs_mut().train_acceleration = 10.0;
+    sim.step(0.5).expect("245 + 10 x 0.5 = 250 m/s: at the bound");
+    assert!((sim.speed() - 250.0).abs() < 1e-9, "{}", sim.speed());
+    let before = sim.state().clone();
+    let e = sim.step(1e-3).unwrap_err();
+    let StepError::TooFast { from, to, limit, .. } = e else {
+        panic!("{e}")
+    };
+    assert!((from - 250.0).abs() < 1e-9 && limit == 250.0, "{from} {limit}");
+    assert!((to - 250.01).abs() < 1e-8, "{to}");
+    assert!(
+        e.to_string().contains(" m/s to 250.01") && e.to_string().contains("speed's range [0, 250]"),
+        "{e}"
+    );
+    assert_eq!(sim.state(), &before, "the refused call changes nothing");
+    sim.inputs_mut().train_acceleration = 0.0;
+    sim.step(1e-3).expect("held at 250 m/s, it runs on");
 }
 
 /// The inputs' bounds and their messages, through the FMU's setters.

@@ -39,6 +39,14 @@ pub enum StepError {
         limit: f64,
         longest: f64,
     },
+    /// The train would accelerate past the largest speed the model runs at (`speed`'s max).
+    TooFast {
+        h: f64,
+        acceleration: f64,
+        from: f64,
+        to: f64,
+        limit: f64,
+    },
     /// The state became non-finite (NaN or infinity) at time t.
     NonFinite { time: f64 },
     /// The linear system of the step is singular (data far outside the physical range).
@@ -97,6 +105,22 @@ impl fmt::Display for StepError {
                 number(*limit),
                 number(*longest)
             ),
+            Self::TooFast {
+                h,
+                acceleration,
+                from,
+                to,
+                limit,
+            } => write!(
+                f,
+                "step size h = {} s with train.acceleration = {} m/s2 would take the train from {} m/s to {} m/s, beyond the largest speed the model runs at, {} m/s (speed's range [0, {}]): hold the speed there with train.acceleration = 0",
+                number(*h),
+                number(*acceleration),
+                number(*from),
+                number(*to),
+                number(*limit),
+                number(*limit)
+            ),
             Self::NonFinite { time } => write!(f, "the solution became non-finite at t = {} s", number(*time)),
             Self::Singular { time, what } => write!(f, "singular step system at t = {} s: {what}", number(*time)),
             Self::NotConverged {
@@ -142,6 +166,9 @@ impl fmt::Display for StepError {
 }
 
 impl std::error::Error for StepError {}
+
+/// How far above `speed`'s max a step may end, relative (rounding of the accelerated speed).
+const SPEED_SLACK: f64 = 1e-9;
 
 #[derive(Clone, Debug)]
 pub struct Simulation {
@@ -205,6 +232,18 @@ impl Simulation {
         }
         let settings = &self.system.config.solver;
         let (speed, end) = self.speeds_over(h);
+        // The internal steps' speeds round (1e-13 of it after 5000 steps), so a train
+        // accelerated to the bound may stand a few ulps above it: a relative slack of 1e-9.
+        let (_, fastest, _) = super::limits::range("speed").expect("speed is a Real parameter");
+        if end > fastest * (1.0 + SPEED_SLACK) {
+            return Err(StepError::TooFast {
+                h,
+                acceleration: self.state.inputs.train_acceleration,
+                from: speed,
+                to: end,
+                limit: fastest,
+            });
+        }
         let k = self.finest_over(speed.max(end), self.time())?;
         let pieces = (1u64 << k) as f64;
         let steps = settings.substeps(h) * pieces;
