@@ -969,3 +969,45 @@ fn no_message_names_an_integers_maximum_or_an_infinity() {
     }
     assert!(runs > 100 && refusals > 100, "{runs} runs, {refusals} refusals");
 }
+
+/// A measured profile counts in "the shortest irregularity" (model.md 5) with its shortest
+/// wavelength, twice its smallest knot spacing: 2 mm samples (4 mm) at 30 m/s need steps of at
+/// most 4e-3 / 10 / 30 = 1.33e-5 s, dt / 8; 0.25 m samples (0.5 m, and blends to zero of 0.19 m,
+/// which count as a dip's length does) need none. A profile no step
+/// of dt / 2^max resolves at the initial speed is refused naming rail.profile.
+#[test]
+fn a_measured_profile_sets_the_step_by_its_shortest_wavelength() {
+    let dir = scratch("profile-wavelength");
+    let sine = |spacing: f64, n: usize| {
+        let path = format!("s{n}.csv");
+        let points = (0..=n).map(move |i| {
+            let x = 10.0 + spacing * i as f64;
+            (x, 1e-4 * (2.0 * std::f64::consts::PI * (x - 10.0) / 0.5).sin())
+        });
+        profile_file(&dir, &path, points)
+    };
+    for (spacing, n, dt_used) in [(0.002, 1000, 1.25e-5), (0.25, 8, 1e-4)] {
+        let mut config = with_profile(&sine(spacing, n));
+        config.speed = 30.0;
+        let mut sim = Simulation::new(&config).unwrap();
+        sim.step(1e-3).unwrap();
+        assert_eq!(sim.dt_used(), dt_used, "{spacing} m samples");
+        let (field, length) = sim.system().refinement.shortest.expect("the profile counts");
+        assert_eq!(field, "rail.profile");
+        // The blends to zero count too: the 0.25 m record ends on a slope, its blends are 0.19 m.
+        let blends = if spacing < 0.01 { 2.0 * spacing } else { 0.19 };
+        assert!(
+            (length - blends).abs() < 1e-2 * blends,
+            "{length} m for {spacing} m samples"
+        );
+    }
+    let mut config = with_profile(&sine(1e-7, 10));
+    config.solver.max_refinement = 4;
+    let e = Simulation::new(&config).expect_err("2e-7 m at 10 m/s needs dt / 2^9");
+    assert_eq!(e.field, "rail.profile");
+    let shown = e.to_string();
+    assert!(
+        shown.contains("(shortest wavelength 1.99999") && shown.contains("expected at least 0.000625 m"),
+        "{e}"
+    );
+}

@@ -125,7 +125,12 @@ impl Config {
     /// most `solver.max_refinement`, must move the train at most 1/STEPS_PER_IRREGULARITY of the
     /// shortest irregularity (only an irregularity far below any physical length fails this).
     fn validate_resolution(&self) -> Result<(), ConfigError> {
-        let refinement = self.refinement();
+        self.check_resolution(&self.refinement())
+    }
+
+    /// Whether `refinement` resolves its shortest irregularity at the initial speed (with a
+    /// measured profile, System::new checks again once the profile is read).
+    pub fn check_resolution(&self, refinement: &Refinement) -> Result<(), ConfigError> {
         let Some((field, length)) = refinement.shortest else {
             return Ok(());
         };
@@ -133,9 +138,14 @@ impl Config {
             return Ok(());
         }
         let finest = refinement.step(refinement.max);
+        let shown = if field == "rail.profile" {
+            format!("\"{}\" (shortest wavelength {} m)", self.rail.profile, number(length))
+        } else {
+            number(length)
+        };
         Err(reject(
             field,
-            number(length),
+            shown,
             &format!(
                 "at least {} m at speed = {} m/s, so that the finest internal step, solver.dt / 2^{} = {} s, moves the train at most 1/{STEPS_PER_IRREGULARITY} of it",
                 number(STEPS_PER_IRREGULARITY * self.speed * finest),

@@ -39,6 +39,17 @@ impl Refinement {
         }
     }
 
+    /// The rule also counting an irregularity known only once built (a measured profile's
+    /// shortest wavelength, `rail.profile`).
+    pub fn counting(self, field: &'static str, length: Option<f64>) -> Self {
+        let shortest = match (self.shortest, length) {
+            (Some(s), Some(l)) if s.1 <= l => Some(s),
+            (_, Some(l)) => Some((field, l)),
+            (s, None) => s,
+        };
+        Self { shortest, ..self }
+    }
+
     /// dt / 2^k, exact.
     pub fn step(&self, k: u32) -> f64 {
         self.dt * 0.5f64.powi(k as i32)

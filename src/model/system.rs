@@ -157,12 +157,16 @@ impl System {
                 (Track::new(&window.section(&config.track)), Some(window))
             }
         };
+        let refinement = config
+            .refinement()
+            .counting("rail.profile", irregularity.profile_wavelength());
+        config.check_resolution(&refinement)?;
         let bounds = PhysicalBounds::new(config, train.axle_load, irregularity.largest());
         Ok(Self {
             window,
             dof_bounds: DofBounds::new(&bounds, &track, config),
             bounds,
-            refinement: config.refinement(),
+            refinement,
             config: config.clone(),
             law: config.contact_law()?,
             matrices: TrackMatrices::new(&track, &config.track),

@@ -119,6 +119,18 @@ impl MeasuredProfile {
         &self.points
     }
 
+    /// The profile's shortest wavelength, m (model.md 5's "shortest irregularity" for it): twice
+    /// its smallest knot spacing, the shortest wavelength its samples resolve (Nyquist), or a
+    /// blend to zero if one is shorter (a blend of length L is a ramp over L, as a dip's length).
+    pub fn shortest_wavelength(&self) -> f64 {
+        let spacing = self
+            .knots
+            .windows(2)
+            .map(|w| w[1].x - w[0].x)
+            .fold(f64::INFINITY, f64::min);
+        (2.0 * spacing).min(self.blend[0]).min(self.blend[1])
+    }
+
     /// The curve's largest |r|, m.
     pub fn largest(&self) -> f64 {
         self.largest

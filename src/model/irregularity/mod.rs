@@ -148,8 +148,8 @@ impl RailConfig {
         Ok(())
     }
 
-    /// The shortest irregularity that is on: its parameter's name and its length, m. A measured
-    /// profile is not counted: its sampling says nothing of its shortest wavelength.
+    /// The shortest irregularity of the parameters that is on: its parameter's name and its
+    /// length, m. A measured profile is counted once read ([`Irregularity::profile_wavelength`]).
     pub fn shortest(&self) -> Option<(&'static str, f64)> {
         [
             (self.dip_depth != 0.0).then_some(("rail.dip.length", self.dip_length)),
@@ -390,6 +390,11 @@ impl Irregularity {
     /// work (three FFTs of that many points) and memory.
     pub fn random_table_points(&self) -> Option<usize> {
         self.random.as_ref().map(|p| p.points())
+    }
+
+    /// The measured profile's shortest wavelength, m (None without one).
+    pub fn profile_wavelength(&self) -> Option<f64> {
+        self.measured.as_ref().map(|m| m.shortest_wavelength())
     }
 
     /// The measured profile's points (what an FMU state carries instead of the file).
