@@ -676,7 +676,7 @@ impl BandLdlt {
 }
 
 /// Rows of an on-demand inverse band computed together (one SIMD lane each).
-pub const INVERSE_BLOCK: usize = 8;
+pub const INVERSE_BLOCK: usize = 4;
 
 /// The band of a symmetric inverse, |i - j| <= width, stored by full rows so that any column
 /// (= row, by symmetry) is one contiguous slice; zero beyond the band.
