@@ -42,3 +42,13 @@ def test_the_committed_targets_are_those_of_the_committed_table():
     committed = re.search(r"<!-- targets:begin -->\n(.*?)\n<!-- targets:end -->", text, re.S).group(1)
     rows = [line for line in table.splitlines() if line.startswith("|")]
     assert committed == publish.targets(publish.bench_rows(rows))
+
+
+def test_the_varying_steps_row_as_the_bench_prints_it_feeds_its_target():
+    # benches/performance.rs, varying_steps(): the row's text up to the value (issue 27's goal 1.3)
+    row = ("| varying against constant communication steps (uniform in 1-2 ms against 1.5 ms, paper scenario;"
+           " goal <= 1.3x) | {} (0.180 s vs 0.139 s per simulated second) |")
+    for value, expected in (("1.30x", "met"), ("1.31x", "**not met**")):
+        block = publish.targets(publish.bench_rows(TABLE + [row.format(value)]))
+        assert status(block, "varying against constant communication steps") == expected, value
+        assert f"| issue 27 | {value} (0.180 s" in block
