@@ -40,7 +40,8 @@ def test_nan_parameter_is_refused_at_set(new_slave):
 
 
 @pytest.mark.parametrize("name, value, expected", [
-    ("track.m", -121.0, "at least 1"), ("vehicle.k1", -1.0, "at least 1000"), ("track.c", -5.0, ">= 0"),
+    ("track.m", -121.0, "within [1, "), ("vehicle.k1", -1.0, "within [1000, "),
+    ("track.c", -5.0, "0 or a finite number within [1e-6, "),
     ("speed", -30.0, "[0, 250]")])
 def test_negative_parameter_is_refused_at_exit_initialization(new_slave, name, value, expected):
     slave = new_slave().instantiate()
@@ -59,7 +60,7 @@ def test_too_many_vehicles_and_a_bad_hertz_constant_are_refused(new_slave):
     slave.set({"contact": 4, "CH": 0.0})
     slave.fmu.enterInitializationMode()
     expect_error(slave.fmu.exitInitializationMode)
-    assert slave.logged("CH = 0", "at least 100000000")
+    assert slave.logged("CH = 0", "within [100000000, ")
 
 
 def test_do_step_with_wrong_point_or_size_is_an_error(new_slave):

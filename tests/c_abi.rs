@@ -189,14 +189,14 @@ fn bad_parameters_are_refused_with_the_variable_named() {
         assert_eq!(fmi2ExitInitializationMode(c), Fmi2Status::Error);
         assert!(log.contains(
             "logStatusError",
-            &["fmi2ExitInitializationMode", "track.k = -1", "at least 1e-6"]
+            &["fmi2ExitInitializationMode", "track.k = -1", "within [1e-6, "]
         ));
         // Still in initialization mode: the importer may correct the value and go on.
         assert_eq!(set_real(c, "track.k", 1.1e8), Fmi2Status::Ok);
         assert_eq!(set_integer(c, "contact", 4), Fmi2Status::Ok);
         assert_eq!(set_real(c, "CH", -1.0), Fmi2Status::Ok);
         assert_eq!(fmi2ExitInitializationMode(c), Fmi2Status::Error);
-        assert!(log.contains("logStatusError", &["CH = -1", "at least 100000000"]));
+        assert!(log.contains("logStatusError", &["CH = -1", "within [100000000, "]));
         assert_eq!(set_real(c, "CH", 1.695e11), Fmi2Status::Ok);
         assert_eq!(set_integer(c, "contact", 1), Fmi2Status::Ok);
         assert_eq!(set_integer(c, "vehicles", 1), Fmi2Status::Ok);

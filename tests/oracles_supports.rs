@@ -794,18 +794,22 @@ fn bad_discrete_support_data_are_refused_with_the_field_and_valid_values() {
         "track.sleeper.elements",
         "element limit",
     );
-    check(&|c| c.track.sleepers.pad_k = 0.0, "track.pad.k", "at least 100000");
+    check(&|c| c.track.sleepers.pad_k = 0.0, "track.pad.k", "within [100000, ");
     check(
         &|c| c.track.sleepers.sleeper_mass = -1.0,
         "track.sleeper.m",
-        "at least 1",
+        "within [1, ",
     );
     check(
         &|c| c.track.sleepers.substructure_k = f64::NAN,
         "track.substructure.k",
-        "at least 100000",
+        "within [100000, ",
     );
-    check(&|c| c.track.sleepers.pad_c = -1.0, "track.pad.c", ">= 0");
+    check(
+        &|c| c.track.sleepers.pad_c = -1.0,
+        "track.pad.c",
+        "0 or a finite number within [1e-6, ",
+    );
     let check3 = |edit: &dyn Fn(&mut Config), field: &str| {
         let mut c = on(Support::ThreeLayer, Config::default());
         edit(&mut c);

@@ -715,6 +715,7 @@ fn the_profile_fuzz_seeds_hold_the_fuzz_targets_property() {
 
 use traintrack::model::limits::range;
 use traintrack::model::track::TrackExtent;
+use traintrack::model::validation::number;
 
 /// The stiffnesses and masses with a physical lower bound, and the support that uses each.
 const PHYSICAL: [(&str, i32); 19] = [
@@ -764,7 +765,10 @@ fn stiffnesses_and_masses_below_their_physical_bound_are_refused() {
             let e = initialized(name, bad, support)
                 .err()
                 .unwrap_or_else(|| panic!("{name} = {bad:e} accepted"));
-            assert!(e.contains(name) && e.contains("at least"), "{name} = {bad:e}: {e}");
+            assert!(
+                e.contains(name) && e.contains(&format!("within [{}, ", number(min))),
+                "{name} = {bad:e}: {e}"
+            );
         }
         let mut model = initialized(name, min, support).unwrap_or_else(|e| panic!("{name} at its bound: {e}"));
         model.do_step(0.02).unwrap_or_else(|e| panic!("{name} = {min:e}: {e}"));
