@@ -8,7 +8,7 @@ use super::defaults;
 use super::irregularity::{RailConfig, STEPS_PER_IRREGULARITY};
 use super::refinement::Refinement;
 use super::settings::SolverSettings;
-use super::validation::{finite, in_range, non_negative, number, reject, ConfigError};
+use super::validation::{finite, in_range, number, reject, ConfigError};
 use serde::{Deserialize, Serialize};
 
 pub use super::limits::{MAX_ELEMENTS, MAX_TRACK_LENGTH, MAX_VEHICLES};
@@ -128,7 +128,12 @@ impl Config {
     /// most `solver.max_refinement`, must move the train at most 1/STEPS_PER_IRREGULARITY of the
     /// shortest irregularity (only an irregularity far below any physical length fails this).
     fn validate_resolution(&self) -> Result<(), ConfigError> {
-        let refinement = self.refinement();
+        self.check_resolution(&self.refinement())
+    }
+
+    /// Whether `refinement` resolves its shortest irregularity at the initial speed (with a
+    /// measured profile, System::new checks again once the profile is read).
+    pub fn check_resolution(&self, refinement: &Refinement) -> Result<(), ConfigError> {
         let Some((field, length)) = refinement.shortest else {
             return Ok(());
         };
@@ -136,9 +141,14 @@ impl Config {
             return Ok(());
         }
         let finest = refinement.step(refinement.max);
+        let shown = if field == "rail.profile" {
+            format!("\"{}\" (shortest wavelength {} m)", self.rail.profile, number(length))
+        } else {
+            number(length)
+        };
         Err(reject(
             field,
-            number(length),
+            shown,
             &format!(
                 "at least {} m at speed = {} m/s, so that the finest internal step, solver.dt / 2^{} = {} s, moves the train at most 1/{STEPS_PER_IRREGULARITY} of it",
                 number(STEPS_PER_IRREGULARITY * self.speed * finest),
@@ -161,11 +171,11 @@ impl Config {
             // The discrete supports have no Winkler layer: k and c are unused there.
             Support::Continuous => {
                 in_range("track.k", t.k)?;
-                non_negative("track.c", t.c)?;
+                in_range("track.c", t.c)?;
             }
             Support::TwoLayer | Support::ThreeLayer => {}
         }
-        non_negative("track.mu", t.mu)?;
+        in_range("track.mu", t.mu)?;
         // Checked whatever the rail, as the sleepers' data are whatever the support.
         in_range("track.rail.kGA", t.rail_shear)?;
         in_range("track.rail.rhoI", t.rail_rotary_inertia)?;
@@ -197,8 +207,8 @@ impl Config {
         for (name, x) in [("vehicle.a", v.a), ("vehicle.b", v.b), ("vehicle.length", v.length)] {
             in_range(name, x)?;
         }
-        non_negative("vehicle.c1", v.c1)?;
-        non_negative("vehicle.c2", v.c2)?;
+        in_range("vehicle.c1", v.c1)?;
+        in_range("vehicle.c2", v.c2)?;
         in_range("vehicle.body.bending.f", v.bending_f)?;
         in_range("vehicle.body.bending.zeta", v.bending_zeta)?;
         // Below the rigid body's own modes (about 1 Hz) a "first bending mode" is no car body's,

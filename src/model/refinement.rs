@@ -39,9 +39,25 @@ impl Refinement {
         }
     }
 
+    /// The rule also counting an irregularity known only once built (a measured profile's
+    /// shortest wavelength, `rail.profile`).
+    pub fn counting(self, field: &'static str, length: Option<f64>) -> Self {
+        let shortest = match (self.shortest, length) {
+            (Some(s), Some(l)) if s.1 <= l => Some(s),
+            (_, Some(l)) => Some((field, l)),
+            (s, None) => s,
+        };
+        Self { shortest, ..self }
+    }
+
     /// dt / 2^k, exact.
     pub fn step(&self, k: u32) -> f64 {
         self.dt * 0.5f64.powi(k as i32)
+    }
+
+    /// Whether h is one of the steps in use, dt / 2^k for some k <= max.
+    pub fn is_halving(&self, h: f64) -> bool {
+        (0..=self.max).any(|k| self.step(k) == h)
     }
 
     /// Whether a step of h moves a train at `speed` at most 1/10 of the shortest irregularity.
