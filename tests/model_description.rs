@@ -65,8 +65,8 @@ fn parameter_start_values_equal_the_defaults_the_binary_uses() {
         checked += 1;
     }
     // 47 + track.support and its 14 data (model.md 2b) + track.extent, track.window.margin,
-    // rail.psd.length (model.md 2c) + wheel.flat.kind (model.md 4b, issue 16).
-    assert_eq!(checked, 66, "every parameter of interface.md and model.md section 3");
+    // rail.psd.length (model.md 2c) + wheel.flat.kind (model.md 4b, issue 16) + track.route (2e).
+    assert_eq!(checked, 67, "every parameter of interface.md and model.md section 3");
 }
 
 #[test]

@@ -10,6 +10,7 @@
 
 pub mod config;
 pub mod contact;
+pub mod data_file;
 pub mod defaults;
 pub mod inputs;
 pub mod irregularity;

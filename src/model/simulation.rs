@@ -14,6 +14,7 @@ use super::response::{self, BodyResponse, SleeperResponse, TrackPoint, VehicleRe
 use super::solver::{SetupError, StepFailure, Steppers};
 use super::state::{Bounded, Clock, ContactMisfit, OutOfBounds, State};
 use super::system::System;
+use super::track::RouteTable;
 use super::track::Support;
 use super::validation::{number, ConfigError};
 use super::vehicle::DOFS;
@@ -163,10 +164,14 @@ impl Simulation {
         Self::with(config, System::new(config)?)
     }
 
-    /// The simulation of `config` with the measured profile's points of an FMU state, to restore
-    /// that state into: no file is read.
-    pub fn from_state(config: &Config, points: Option<&ProfilePoints>) -> Result<Self, ConfigError> {
-        Self::with(config, System::from_state(config, points)?)
+    /// The simulation of `config` with the measured profile's points and the route's rows of an
+    /// FMU state, to restore that state into: no file is read.
+    pub fn from_state(
+        config: &Config,
+        points: Option<&ProfilePoints>,
+        route: Option<&RouteTable>,
+    ) -> Result<Self, ConfigError> {
+        Self::with(config, System::from_state(config, points, route)?)
     }
 
     fn with(config: &Config, system: System) -> Result<Self, ConfigError> {
@@ -552,6 +557,11 @@ impl Simulation {
     /// The internal step in use now, s (model.md 5).
     pub fn dt_used(&self) -> f64 {
         self.system.refinement.step(self.state.refinement)
+    }
+
+    /// The route's rows, which an FMU state carries.
+    pub fn route_table(&self) -> Option<&RouteTable> {
+        self.system.route.as_ref().map(|r| r.table())
     }
 
     /// The measured profile's points, which an FMU state carries.

@@ -7,9 +7,9 @@ use super::irregularity::{Irregularity, ProfilePoints};
 use super::limits::{MAX_ACTUATOR_FORCE, MAX_ELEMENTS};
 use super::refinement::Refinement;
 use super::track::window::Window;
-use super::track::{Shape, Track, TrackExtent, TrackMatrices};
+use super::track::{Route, RouteTable, Shape, Track, TrackExtent, TrackMatrices};
 use super::train::Train;
-use super::validation::ConfigError;
+use super::validation::{reject, ConfigError};
 use super::vehicle::{self, VehicleMatrices};
 
 #[derive(Clone, Debug)]
@@ -25,6 +25,8 @@ pub struct System {
     pub vehicle: VehicleMatrices,
     /// r(x) along the route and the wheel flat.
     pub irregularity: Irregularity,
+    /// The support along the route (`track.route`), None without one.
+    pub route: Option<Route>,
     pub bounds: PhysicalBounds,
     /// The bounds DOF by DOF, for the check after every step.
     pub dof_bounds: DofBounds,
@@ -130,16 +132,33 @@ impl System {
     /// The system of `config`, its measured profile read from the file it names.
     pub fn new(config: &Config) -> Result<Self, ConfigError> {
         config.validate()?;
-        Self::with(config, Irregularity::new(&config.rail)?)
+        let route = Route::build(&config.track.route, config.track.support, None)?;
+        Self::with(config, Irregularity::new(&config.rail)?, route)
     }
 
-    /// The system of `config` with the measured profile's points of an FMU state (no file read).
-    pub fn from_state(config: &Config, points: Option<&ProfilePoints>) -> Result<Self, ConfigError> {
+    /// The system of `config` with the measured profile's points and the route's rows of an FMU
+    /// state (no file read).
+    pub fn from_state(
+        config: &Config,
+        points: Option<&ProfilePoints>,
+        route: Option<&RouteTable>,
+    ) -> Result<Self, ConfigError> {
         config.validate()?;
-        Self::with(config, Irregularity::from_state(&config.rail, points)?)
+        if !config.track.route.is_empty() && route.is_none() {
+            return Err(reject(
+                "track.route",
+                format!("\"{}\"", config.track.route),
+                "no file: the state holds no route's rows for it",
+            ));
+        }
+        let route = Route::build(&config.track.route, config.track.support, route)?;
+        Self::with(config, Irregularity::from_state(&config.rail, points)?, route)
     }
 
-    fn with(config: &Config, irregularity: Irregularity) -> Result<Self, ConfigError> {
+    fn with(config: &Config, irregularity: Irregularity, route: Option<Route>) -> Result<Self, ConfigError> {
+        if let Some(route) = &route {
+            check_route_scope(config, route)?;
+        }
         let train = Train::new(config.vehicles, &config.vehicle, config.axle_load());
         let (track, window) = match config.track.extent {
             TrackExtent::Section => (Track::new(&config.track), None),
@@ -165,7 +184,8 @@ impl System {
             refinement: config.refinement(),
             config: config.clone(),
             law: config.contact_law()?,
-            matrices: TrackMatrices::new(&track, &config.track),
+            matrices: TrackMatrices::new(&track, &config.track, route.as_ref(), 0.0),
+            route,
             track,
             train,
             vehicle: vehicle::matrices(&config.vehicle),
@@ -188,6 +208,28 @@ impl System {
     pub fn origin(&self, start: i64) -> f64 {
         self.window.as_ref().map_or(0.0, |w| w.origin(start))
     }
+}
+
+/// What this build solves of a route: the section (extent 1), every sleeper supported (the
+/// window's carriage of the route and the voids' active set are not built yet, and a value the
+/// FMU accepted must run as the model says).
+fn check_route_scope(config: &Config, route: &Route) -> Result<(), ConfigError> {
+    let path = format!("\"{}\"", config.track.route);
+    if config.track.extent == TrackExtent::Endless {
+        return Err(reject(
+            "track.route",
+            path,
+            "track.extent = 1 (the section): this build does not carry a route through the endless track's window yet",
+        ));
+    }
+    if route.has_voids() {
+        return Err(reject(
+            "track.route",
+            path,
+            "gaps of 0: this build does not solve voided sleepers (gap > 0) yet",
+        ));
+    }
+    Ok(())
 }
 
 /// Distances behind the train front of its front-most and rear-most loads (axles and moving

@@ -199,7 +199,7 @@ impl Model for TrainTrack {
         }
     }
 
-    /// The only String variable is the parameter `rail.profile` (a file path).
+    /// The String variables are the parameters `rail.profile` and `track.route` (file paths).
     fn check_string(&self, vr: u32, _value: &str, phase: Phase) -> Result<(), String> {
         let (var, binding) = string(vr)?;
         match binding {

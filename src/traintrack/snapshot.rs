@@ -5,6 +5,7 @@ use super::run::Run;
 use crate::model::config::MAX_VEHICLES;
 use crate::model::inputs;
 use crate::model::irregularity::ProfilePoints;
+use crate::model::track::RouteTable;
 use crate::model::{Config, Inputs, Simulation, SolverSettings, State};
 use serde::{Deserialize, Serialize};
 
@@ -19,6 +20,9 @@ pub struct Snapshot {
     /// The points read from `rail.profile` when the simulation was built (None without one).
     #[serde(default)]
     pub profile: Option<ProfilePoints>,
+    /// The rows read from `track.route` when the simulation was built (None without one).
+    #[serde(default)]
+    pub route: Option<RouteTable>,
 }
 
 impl Snapshot {
@@ -94,6 +98,7 @@ impl Snapshot {
             pending: simulation.is_none().then(|| run.inputs().clone()),
             simulation: simulation.map(|s| s.state().clone()),
             profile: simulation.and_then(|s| s.profile_points().cloned()),
+            route: simulation.and_then(|s| s.route_table().cloned()),
         }
     }
 
@@ -106,6 +111,9 @@ impl Snapshot {
             (_, Some(state)) => self.load_simulation(state, config, run),
             (Some(_), None) if self.profile.is_some() => {
                 Err("the state holds a profile's points but no simulation built from them".into())
+            }
+            (Some(_), None) if self.route.is_some() => {
+                Err("the state holds a route's rows but no simulation built from them".into())
             }
             (Some(inputs), None) => {
                 *config = self.config.clone();
@@ -120,13 +128,15 @@ impl Snapshot {
         // Rebuilding costs a matrix set-up; reuse the simulation when the parameters and the
         // profile's points agree. The points come from the state: a restore reads no file. A
         // refused restore changes neither the reused simulation nor anything else.
-        let reusable = run
-            .simulation()
-            .is_some_and(|s| s.config() == &self.config && s.profile_points() == self.profile.as_ref());
+        let reusable = run.simulation().is_some_and(|s| {
+            s.config() == &self.config
+                && s.profile_points() == self.profile.as_ref()
+                && s.route_table() == self.route.as_ref()
+        });
         match run {
             Run::Built(sim) if reusable => sim.restore(state)?,
             _ => {
-                let mut rebuilt = Simulation::from_state(&self.config, self.profile.as_ref())
+                let mut rebuilt = Simulation::from_state(&self.config, self.profile.as_ref(), self.route.as_ref())
                     .map_err(|e| format!("the state's parameters are invalid: {e}"))?;
                 rebuilt.restore(state)?;
                 *run = Run::Built(Box::new(rebuilt));

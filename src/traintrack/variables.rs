@@ -76,6 +76,7 @@ pub fn real_parameter(c: &mut Config, p: RealParameter) -> &mut f64 {
 pub fn string_parameter(c: &mut Config, p: StringParameter) -> &mut String {
     match p {
         StringParameter::RailProfile => &mut c.rail.profile,
+        StringParameter::TrackRoute => &mut c.track.route,
     }
 }
 

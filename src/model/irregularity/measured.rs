@@ -22,10 +22,9 @@
 
 use super::hermite::quintic;
 use super::RailPoint;
-use crate::model::serde_bits;
 use crate::model::validation::{number, ConfigError};
+use crate::model::{data_file, serde_bits};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
-use std::io::Read;
 use std::sync::Arc;
 
 /// Longest blend to zero beyond each end of the record, m: longer than a bogie's wheelbase, so
@@ -98,7 +97,7 @@ pub struct MeasuredProfile {
 impl MeasuredProfile {
     /// Reads and checks the file `path`; the error names `rail.profile`, the file and the line.
     pub fn read(path: &str) -> Result<Self, ConfigError> {
-        let bytes = read_regular_file(path)?;
+        let bytes = data_file::read_regular_file(path, MAX_FILE_BYTES).map_err(|why| bad(path, &why))?;
         let points = parse(&bytes).map_err(|why| bad(path, &why))?;
         drop(bytes);
         Self::from_points(ProfilePoints(points.into())).map_err(|why| bad(path, &why))
@@ -315,44 +314,9 @@ fn bad(path: &str, why: &str) -> ConfigError {
     }
 }
 
-/// The whole of a regular file of at most MAX_FILE_BYTES. Opened without blocking (a FIFO would
-/// block its open until a writer came), checked to be a regular file on the open descriptor (so it
-/// cannot be swapped between a check and the open), and read through a reader that stops after
-/// the cap even if the file grows meanwhile.
-fn read_regular_file(path: &str) -> Result<Vec<u8>, ConfigError> {
-    use std::os::unix::fs::OpenOptionsExt;
-    let cannot = |e: std::io::Error| bad(path, &format!("cannot be read ({e})"));
-    let file = std::fs::OpenOptions::new()
-        .read(true)
-        .custom_flags(libc::O_NONBLOCK)
-        .open(path)
-        .map_err(cannot)?;
-    let meta = file.metadata().map_err(cannot)?;
-    if !meta.is_file() {
-        return Err(bad(
-            path,
-            "is not a regular file (a FIFO, device or directory is never read)",
-        ));
-    }
-    let too_big = || bad(path, &format!("is larger than the cap of {} MiB", MAX_FILE_BYTES >> 20));
-    if meta.len() > MAX_FILE_BYTES {
-        return Err(too_big());
-    }
-    let mut bytes = Vec::with_capacity(meta.len() as usize);
-    file.take(MAX_FILE_BYTES + 1).read_to_end(&mut bytes).map_err(cannot)?;
-    if bytes.len() as u64 > MAX_FILE_BYTES {
-        return Err(too_big());
-    }
-    Ok(bytes)
-}
-
 /// The data points of a file's bytes, checked; or why not (naming the line).
 fn parse(bytes: &[u8]) -> Result<Vec<[f64; 2]>, String> {
-    let bytes = bytes.strip_prefix("\u{feff}".as_bytes()).unwrap_or(bytes);
-    let text = std::str::from_utf8(bytes).map_err(|e| {
-        let line = 1 + bytes[..e.valid_up_to()].iter().filter(|&&b| b == b'\n').count();
-        format!("is not UTF-8 text (line {line})")
-    })?;
+    let text = data_file::text(bytes)?;
     let mut points: Vec<[f64; 2]> = Vec::new();
     let mut seen_content = false;
     for (index, raw) in text.lines().enumerate() {

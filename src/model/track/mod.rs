@@ -12,11 +12,13 @@ use super::numerics::newmark::Newmark;
 use serde::{Deserialize, Serialize};
 
 pub mod beam;
+pub mod route;
 pub mod supports;
 pub mod window;
 
 pub use beam::Shape;
 use beam::{element_bending, element_mass, hermite};
+pub use route::{Route, RouteTable};
 pub use supports::{Layout, SleeperConfig, Support};
 
 /// Boundary conditions at x = 0 and x = L (`track.ends`; its codes and `Default`, the start, are
@@ -67,6 +69,9 @@ pub struct TrackConfig {
     /// Track ahead of the front axle and behind the last one in the endless track's window, m.
     #[serde(default = "default_window_margin")]
     pub window_margin: f64,
+    /// Path of the CSV file of the support along the route (`track.route`, "" = none; model.md 2e).
+    #[serde(default)]
+    pub route: String,
 }
 
 /// The start of `track.window.margin` (docs/window.md has the measurement behind it).
@@ -124,6 +129,7 @@ impl Default for TrackConfig {
             sleepers: SleeperConfig::default(),
             extent: TrackExtent::default(),
             window_margin: defaults::WINDOW_MARGIN,
+            route: defaults::TRACK_ROUTE.to_string(),
         }
     }
 }
@@ -279,20 +285,32 @@ pub struct TrackMatrices {
 }
 
 impl TrackMatrices {
-    pub fn new(track: &Track, cfg: &TrackConfig) -> Self {
+    /// The matrices of `track` with the data `cfg` and, where it differs from them, the `route`'s
+    /// (the computed track's rear end at route position `origin`).
+    pub fn new(track: &Track, cfg: &TrackConfig, route: Option<&Route>, origin: f64) -> Self {
         let (inertia, damping, stiffness) = match track.layout.support {
-            Support::Continuous => (
-                track.mass.scaled(cfg.mass),
-                SymBand::combine(cfg.c, &track.mass, cfg.mu * cfg.ei, &track.bending),
-                SymBand::combine(cfg.k, &track.mass, cfg.ei, &track.bending),
-            ),
+            Support::Continuous => {
+                let mut m = (
+                    track.mass.scaled(cfg.mass),
+                    SymBand::combine(cfg.c, &track.mass, cfg.mu * cfg.ei, &track.bending),
+                    SymBand::combine(cfg.k, &track.mass, cfg.ei, &track.bending),
+                );
+                if let Some(route) = route {
+                    add_foundation_changes(track, (cfg.k, cfg.c), route, origin, &mut m.1, &mut m.2);
+                }
+                m
+            }
             Support::TwoLayer | Support::ThreeLayer => {
                 let mut m = (
                     track.mass.scaled(cfg.mass),
                     track.bending.scaled(cfg.mu * cfg.ei),
                     track.bending.scaled(cfg.ei),
                 );
-                supports::add_layers(&track.layout, &cfg.sleepers, &mut m.0, &mut m.1, &mut m.2);
+                let sleeper = |i: usize| match route {
+                    None => cfg.sleepers.clone(),
+                    Some(route) => route.sleeper(&cfg.sleepers, origin + track.sleeper_x(i)),
+                };
+                supports::add_layers(&track.layout, sleeper, &mut m.0, &mut m.1, &mut m.2);
                 m
             }
         };
@@ -330,6 +348,38 @@ impl TrackMatrices {
     /// Kinetic plus elastic (beam and foundation) energy of the track state.
     pub fn energy(&self, q: &[f64], qd: &[f64]) -> f64 {
         0.5 * self.inertia.quadratic_form(qd) + 0.5 * self.stiffness.quadratic_form(q)
+    }
+}
+
+/// The continuous foundation's changes along the route: (k_e - k) M_e and (c_e - c) M_e on each
+/// element whose midpoint's data differ from the parameters (k, c), so that where they do not the
+/// matrices stay the uniform track's bit for bit.
+fn add_foundation_changes(
+    track: &Track,
+    (k, c): (f64, f64),
+    route: &Route,
+    origin: f64,
+    damping: &mut SymBand,
+    stiffness: &mut SymBand,
+) {
+    let h = track.element_length;
+    let me = element_mass(h);
+    for e in 0..track.elements {
+        let (ke, ce) = route.foundation((k, c), origin + (e as f64 + 0.5) * h);
+        if (ke, ce) == (k, c) {
+            continue;
+        }
+        let (left, right) = (track.layout.node_dof(e), track.layout.node_dof(e + 1));
+        let dof = |a: usize| if a < 2 { left + a } else { right + a - 2 };
+        for (a, row) in me.iter().enumerate() {
+            for (b, &m) in row.iter().enumerate().skip(a) {
+                let (i, j) = (dof(a), dof(b));
+                if track.free[i] && track.free[j] {
+                    stiffness.add(i, j, (ke - k) * m);
+                    damping.add(i, j, (ce - c) * m);
+                }
+            }
+        }
     }
 }
 

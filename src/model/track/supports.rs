@@ -337,10 +337,11 @@ impl Layout {
 }
 
 /// Adds the layers' mass, damping and stiffness under the rail (supports 2 and 3) to the track's
-/// matrices; the continuous layer is added by the caller (k M, c M).
+/// matrices, sleeper i's from `sleeper(i)` (the parameters, or the route's values there); the
+/// continuous layer is added by the caller (k M, c M). The shear coupling stays uniform.
 pub fn add_layers(
     layout: &Layout,
-    cfg: &SleeperConfig,
+    sleeper: impl Fn(usize) -> SleeperConfig,
     inertia: &mut SymBand,
     damping: &mut SymBand,
     stiffness: &mut SymBand,
@@ -360,6 +361,7 @@ pub fn add_layers(
         Support::Continuous => {}
         Support::TwoLayer => {
             for i in sleepers {
+                let cfg = sleeper(i);
                 let (w, z) = (
                     layout.node_dof(layout.sleeper_node(i)),
                     i * layout.stride + layout.per_bay + 2,
@@ -371,6 +373,7 @@ pub fn add_layers(
         }
         Support::ThreeLayer => {
             for i in sleepers {
+                let cfg = sleeper(i);
                 let w = layout.node_dof(layout.sleeper_node(i));
                 let (z, zb) = (
                     i * layout.stride + layout.per_bay + 2,

@@ -1,0 +1,294 @@
+//! The track along the route (model.md 2e, `track.route`) on the section (extent 1).
+//!
+//! Oracles: a route whose every row equals the parameters (gap 0) gives the run without a route bit
+//! for bit; a route that changes every field from the first sleeper on gives the uniform track
+//! with those values as parameters; far (> 20 m) from a change the response is the uniform track
+//! with the local values; a restored state carries the route's rows (no file is read). And the
+//! file's errors through the FMU's model (a directory, a missing file, what this build refuses).
+
+mod common;
+
+use common::sim::*;
+use std::path::PathBuf;
+use traintrack::model::{Config, Simulation, Support, TrackConfig};
+
+const SUPPORTS: [Support; 3] = [Support::Continuous, Support::TwoLayer, Support::ThreeLayer];
+
+/// A route file in the temporary directory, unique to this test process and `name`.
+fn route_file(name: &str, text: &str) -> PathBuf {
+    let path = std::env::temp_dir().join(format!("traintrack-route-{}-{name}.csv", std::process::id()));
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// One vehicle at 40 m/s on a 60 m section over a dip, on `support`.
+fn case(support: Support) -> Config {
+    let mut c = Config {
+        vehicles: 1,
+        speed: 40.0,
+        x0: 35.0,
+        track: TrackConfig {
+            length: 60.0,
+            elements: 120,
+            support,
+            ..Default::default()
+        },
+        probes: [10.0, 30.0, 50.0],
+        ..Default::default()
+    };
+    c.rail.dip_depth = 1e-3;
+    c.rail.dip_x = 30.0;
+    c
+}
+
+/// The route's columns for `support` with `value(parameter)` in each: (header, one row's cells).
+fn columns(c: &Config, value: impl Fn(f64) -> f64) -> (String, String) {
+    let (t, s) = (&c.track, &c.track.sleepers);
+    let fields: Vec<(&str, f64)> = match t.support {
+        Support::Continuous => vec![("k", t.k), ("c", t.c)],
+        Support::TwoLayer => vec![
+            ("substructure.c", s.substructure_c),
+            ("pad.k", s.pad_k),
+            ("substructure.k", s.substructure_k),
+            ("sleeper.m", s.sleeper_mass),
+            ("pad.c", s.pad_c),
+        ],
+        Support::ThreeLayer => vec![
+            ("subgrade.c", s.subgrade_c),
+            ("ballast.m", s.ballast_mass),
+            ("pad.k", s.pad_k),
+            ("ballast.k", s.ballast_k),
+            ("subgrade.k", s.subgrade_k),
+            ("sleeper.m", s.sleeper_mass),
+            ("ballast.c", s.ballast_c),
+            ("pad.c", s.pad_c),
+        ],
+    };
+    let names: Vec<&str> = fields.iter().map(|f| f.0).collect();
+    let values: Vec<String> = fields.iter().map(|f| format!("{:e}", value(f.1))).collect();
+    (names.join(","), values.join(","))
+}
+
+fn bits(sim: &Simulation) -> Vec<u64> {
+    let s = sim.state();
+    [&s.q, &s.qd, &s.x, &s.xd, &s.p]
+        .iter()
+        .flat_map(|v| v.iter().map(|x| x.to_bits()))
+        .collect()
+}
+
+fn run_steps(mut sim: Simulation, steps: usize) -> Simulation {
+    for _ in 0..steps {
+        sim.step(1e-4).unwrap();
+    }
+    sim
+}
+
+/// Rows at several x, x not the first column, every value the parameter's (written in exponent
+/// form, which parses to the same double), some cells empty, and a gap of 0 where the support has
+/// one: the same run as without the route, bit for bit.
+#[test]
+fn a_route_equal_to_the_parameters_gives_the_run_without_a_route_bit_for_bit() {
+    for support in SUPPORTS {
+        let plain = case(support);
+        let (header, row) = columns(&plain, |p| p);
+        let empty = ",".repeat(row.matches(',').count());
+        let (gap_header, gap) = match support {
+            Support::Continuous => ("", ""),
+            Support::TwoLayer | Support::ThreeLayer => (",gap", ",0"),
+        };
+        let text = format!(
+            "# a survey equal to the parameters\n{header},x{gap_header}\n{row},-5{gap}\n{empty},12.5{gap}\n{row},30.3{gap}\n"
+        );
+        let path = route_file(&format!("equal-{support:?}"), &text);
+        let mut routed = plain.clone();
+        routed.track.route = path.to_string_lossy().into_owned();
+        let a = run_steps(new_sim(&plain), 1500);
+        let b = run_steps(new_sim(&routed), 1500);
+        assert_eq!(b.route_table().map(|t| t.rows()), Some(3));
+        assert!(
+            bits(&a) == bits(&b),
+            "{support:?}: the route equal to the parameters changed the run"
+        );
+        std::fs::remove_file(path).unwrap();
+    }
+}
+
+/// A route that sets every field from before the first sleeper (element) on is the uniform track
+/// with those values as parameters: bit for bit on the discrete supports (the same doubles enter
+/// the same assembly), to round-off on the continuous one (k M + (k_route - k) M there).
+#[test]
+fn a_route_changing_every_field_everywhere_is_the_uniform_track_with_its_values() {
+    for support in SUPPORTS {
+        let plain = case(support);
+        let scale = |p: f64| 1.7 * p + 1.0;
+        let (header, row) = columns(&plain, scale);
+        let path = route_file(&format!("everywhere-{support:?}"), &format!("x,{header}\n0,{row}\n"));
+        let mut routed = plain.clone();
+        routed.track.route = path.to_string_lossy().into_owned();
+        let mut local = plain.clone();
+        let t = &mut local.track;
+        let s = &mut t.sleepers;
+        match support {
+            Support::Continuous => (t.k, t.c) = (scale(t.k), scale(t.c)),
+            Support::TwoLayer | Support::ThreeLayer => {
+                for x in [
+                    &mut s.pad_k,
+                    &mut s.pad_c,
+                    &mut s.sleeper_mass,
+                    &mut s.substructure_k,
+                    &mut s.substructure_c,
+                    &mut s.ballast_k,
+                    &mut s.ballast_c,
+                    &mut s.ballast_mass,
+                    &mut s.subgrade_k,
+                    &mut s.subgrade_c,
+                ] {
+                    *x = scale(*x);
+                }
+                // Support 2 has no ballast columns and support 3 no substructure ones: undo those.
+                let p = &plain.track.sleepers;
+                match support {
+                    Support::TwoLayer => {
+                        (s.ballast_k, s.ballast_c, s.ballast_mass, s.subgrade_k, s.subgrade_c) =
+                            (p.ballast_k, p.ballast_c, p.ballast_mass, p.subgrade_k, p.subgrade_c)
+                    }
+                    _ => (s.substructure_k, s.substructure_c) = (p.substructure_k, p.substructure_c),
+                }
+            }
+        }
+        let a = run_steps(new_sim(&local), 1500);
+        let b = run_steps(new_sim(&routed), 1500);
+        let (pa, pb) = (a.wheelset(0, 0).p, b.wheelset(0, 0).p);
+        let (wa, wb) = (a.probe(1).w, b.probe(1).w);
+        let off = run_steps(new_sim(&plain), 1500).wheelset(0, 0).p;
+        match support {
+            Support::Continuous => {
+                let (dp, dw) = ((pa - pb).abs() / pa.abs(), (wa - wb).abs() / wa.abs());
+                common::report_value("route everywhere, continuous", "P and w rel diff", dp.max(dw));
+                assert!(dp < 1e-12 && dw < 1e-12, "{support:?}: P {pa} vs {pb}, w {wa} vs {wb}");
+            }
+            _ => assert!(bits(&a) == bits(&b), "{support:?}: P {pa} vs {pb}"),
+        }
+        assert!(
+            (pa - off).abs() > 1e-3 * off.abs(),
+            "{support:?}: the route changed the run ({pa} vs {off})"
+        );
+        std::fs::remove_file(path).unwrap();
+    }
+}
+
+/// A section of 140 m, stiffer from x = 70 m (every stiffness x 3, every damping x 2): a train
+/// whose nearest axle is over 20 m from the change sees the uniform track of the data it stands
+/// on, in its static start (model.md 2d) and after 0.1 s at 40 m/s (4 m, still over 20 m away).
+#[test]
+fn far_from_a_change_the_response_is_the_uniform_track_with_the_local_values() {
+    for support in SUPPORTS {
+        let mut base = case(support);
+        base.track.length = 140.0;
+        base.track.elements = 280;
+        base.rail.dip_x = 10.0;
+        base.speed = 40.0;
+        let stiffer = |p: f64, name: &str| {
+            if name.ends_with(".c") || name == "c" {
+                2.0 * p
+            } else {
+                3.0 * p
+            }
+        };
+        let (header, _) = columns(&base, |p| p);
+        let names: Vec<&str> = header.split(',').collect();
+        let row = {
+            let (_, plain_row) = columns(&base, |p| p);
+            let cells: Vec<f64> = plain_row.split(',').map(|v| v.parse().unwrap()).collect();
+            let out: Vec<String> = names
+                .iter()
+                .zip(cells)
+                .map(|(n, v)| format!("{:e}", if n.ends_with(".m") { v } else { stiffer(v, n) }))
+                .collect();
+            out.join(",")
+        };
+        let path = route_file(&format!("far-{support:?}"), &format!("x,{header}\n70,{row}\n"));
+        let mut local = base.clone();
+        {
+            let t = &mut local.track;
+            (t.k, t.c) = (3.0 * t.k, 2.0 * t.c);
+            let s = &mut t.sleepers;
+            (s.pad_k, s.pad_c) = (3.0 * s.pad_k, 2.0 * s.pad_c);
+            (s.substructure_k, s.substructure_c) = (3.0 * s.substructure_k, 2.0 * s.substructure_c);
+            (s.ballast_k, s.ballast_c) = (3.0 * s.ballast_k, 2.0 * s.ballast_c);
+            (s.subgrade_k, s.subgrade_c) = (3.0 * s.subgrade_k, 2.0 * s.subgrade_c);
+        }
+        // The train (axles from x0 back to x0 - 20 m) behind the change, then beyond it.
+        for (x0, uniform) in [(45.0, &base), (115.0, &local)] {
+            let mut routed = base.clone();
+            routed.track.route = path.to_string_lossy().into_owned();
+            routed.x0 = x0;
+            let mut reference = uniform.clone();
+            reference.x0 = x0;
+            reference.rail.dip_x = routed.rail.dip_x;
+            let (mut a, mut b) = (new_sim(&reference), new_sim(&routed));
+            let w = |s: &Simulation| s.track_point(x0 - 1.25).w;
+            let start = (w(&a) - w(&b)).abs() / w(&a).abs();
+            a = run_steps(a, 1000);
+            b = run_steps(b, 1000);
+            let (pa, pb) = (a.wheelset(0, 0).r, b.wheelset(0, 0).r);
+            let moving = (pa - pb).abs() / pa.abs();
+            common::report_value(
+                &format!("route far {support:?} x0 {x0}"),
+                "static w, R after 0.1 s rel diff",
+                start.max(moving),
+            );
+            assert!(
+                start < 5e-13 && moving < 5e-13,
+                "{support:?} at {x0}: static {start:e}, moving {moving:e}"
+            );
+        }
+        std::fs::remove_file(path).unwrap();
+    }
+}
+
+/// The FMU state carries the route's rows: a simulation rebuilt from them after the file is gone
+/// continues the run bit for bit; without the rows a named route is refused.
+#[test]
+fn a_restored_state_carries_the_routes_rows_and_reads_no_file() {
+    let mut c = case(Support::ThreeLayer);
+    let path = route_file("state", "x,pad.k,ballast.k\n20,1.2e8,\n31.25,,9e8\n");
+    c.track.route = path.to_string_lossy().into_owned();
+    let mut sim = run_steps(new_sim(&c), 300);
+    std::fs::remove_file(&path).unwrap();
+    let table = sim.route_table().cloned();
+    let mut rebuilt = Simulation::from_state(&c, None, table.as_ref()).unwrap();
+    rebuilt.restore(sim.state()).unwrap();
+    sim = run_steps(sim, 300);
+    rebuilt = run_steps(rebuilt, 300);
+    assert!(bits(&sim) == bits(&rebuilt));
+    let e = Simulation::from_state(&c, None, None).unwrap_err();
+    assert_eq!(e.field, "track.route", "{e}");
+    assert!(Simulation::new(&c).unwrap_err().expected.contains("cannot be read"));
+}
+
+#[test]
+fn a_bad_route_is_a_configuration_error_naming_track_route() {
+    let dir = std::env::temp_dir();
+    let mut c = case(Support::TwoLayer);
+    c.track.route = dir.to_string_lossy().into_owned();
+    let e = Simulation::new(&c).unwrap_err();
+    assert!(
+        e.field == "track.route" && e.expected.contains("not a regular file"),
+        "{e}"
+    );
+    let path = route_file("bad-row", "x,pad.k\n0,1e8\n10,-1\n");
+    c.track.route = path.to_string_lossy().into_owned();
+    let e = Simulation::new(&c).unwrap_err();
+    assert!(e.expected.contains("line 3 (row 2): column pad.k"), "{e}");
+    // What this build does not solve yet is refused, not run wrongly.
+    std::fs::write(&path, "x,gap\n10,0.001\n11,0\n").unwrap();
+    let e = Simulation::new(&c).unwrap_err();
+    assert!(e.expected.contains("voided sleepers"), "{e}");
+    std::fs::write(&path, "x,pad.k\n10,1e8\n").unwrap();
+    c.track.extent = traintrack::model::track::TrackExtent::Endless;
+    let e = Simulation::new(&c).unwrap_err();
+    assert!(e.expected.contains("track.extent = 1"), "{e}");
+    std::fs::remove_file(path).unwrap();
+}
