@@ -1,10 +1,13 @@
-//! The track along the route (model.md 2e, `track.route`) on the section (extent 1).
+//! The track along the route (model.md 2e, `track.route`), on the section and in the endless
+//! track's window.
 //!
 //! Oracles: a route whose every row equals the parameters (gap 0) gives the run without a route bit
 //! for bit; a route that changes every field from the first sleeper on gives the uniform track
 //! with those values as parameters; far (> 20 m) from a change the response is the uniform track
-//! with the local values; a restored state carries the route's rows (no file is read). And the
-//! file's errors through the FMU's model (a directory, a missing file, what this build refuses).
+//! with the local values; a restored state carries the route's rows (no file is read). The window
+//! over a transition equals a section three windows long; over a uniform stretch it is the run
+//! without a route bit for bit. And the file's errors through the model (a directory, a missing
+//! file, what this build refuses).
 
 mod common;
 
@@ -286,9 +289,171 @@ fn a_bad_route_is_a_configuration_error_naming_track_route() {
     std::fs::write(&path, "x,gap\n10,0.001\n11,0\n").unwrap();
     let e = Simulation::new(&c).unwrap_err();
     assert!(e.expected.contains("voided sleepers"), "{e}");
-    std::fs::write(&path, "x,pad.k\n10,1e8\n").unwrap();
+    std::fs::remove_file(path).unwrap();
+}
+
+// ---------------------------------------------------------------------------------------------
+// The window carries the route (extent 2, model.md 2c and 2e)
+
+/// The period of the window on `support` at the defaults: an element (0.5 m) or a sleeper bay.
+fn period(support: Support) -> f64 {
+    match support {
+        Support::Continuous => 0.5,
+        Support::TwoLayer | Support::ThreeLayer => 0.625,
+    }
+}
+
+/// Periods in the window of one vehicle (axles 2.5 to 22.5 m behind its front) at the default
+/// margin of 30 m.
+fn window_periods(support: Support) -> usize {
+    (((20.0 + 60.0) / period(support)).ceil() + 1.0) as usize
+}
+
+/// A transition ahead of the train: from x1 the support stiffens over a 4 m ramp of rows to
+/// three times its stiffness (dampers twice), and 10 m on it softens to half the parameters' at
+/// one step. Every column of the support changes.
+fn transition(support: Support, x1: f64) -> String {
+    let base = case(support);
+    let (header, plain) = columns(&base, |p| p);
+    let names: Vec<&str> = header.split(',').collect();
+    let values: Vec<f64> = plain.split(',').map(|v| v.parse().unwrap()).collect();
+    let row = |stiff: f64, damp: f64| {
+        let cells: Vec<String> = names
+            .iter()
+            .zip(&values)
+            .map(|(n, v)| match n {
+                n if n.ends_with(".m") => format!("{:e}", v * (0.5 + 0.5 * stiff)),
+                n if n.ends_with(".c") || *n == "c" => format!("{:e}", v * damp),
+                _ => format!("{:e}", v * stiff),
+            })
+            .collect();
+        cells.join(",")
+    };
+    let mut text = format!("x,{header}\n");
+    for (k, s) in [1.5, 2.0, 2.5, 3.0].iter().enumerate() {
+        text += &format!("{},{}\n", x1 + k as f64, row(*s, 1.0 + (s - 1.0) / 2.0));
+    }
+    text += &format!("{},{}\n", x1 + 14.0, row(0.5, 0.5));
+    text
+}
+
+/// What a comparison records: the vehicle's bounces, every wheel's force and the rail under it,
+/// and the sleeper under the front wheel.
+fn signals(sim: &Simulation) -> Vec<f64> {
+    let v = sim.vehicle(0);
+    let mut out = vec![v.body.z, v.bogies[0].z, v.bogies[1].z];
+    for w in v.wheelsets {
+        out.extend([sim.track_point(w.position).w, w.p]);
+    }
+    let sleeper = sim.sleeper_near(v.wheelsets[0].position);
+    out.extend([sleeper.z, sleeper.railseat_force]);
+    out
+}
+
+/// A shift onto a changing stretch reassembles the window's track: the window over the transition
+/// equals an extent-1 section three windows long with the train in its middle, on the same route
+/// positions, to the window's criterion (1e-3 of peak, model.md 2c), over 30 m at 60 m/s.
+#[test]
+fn the_window_over_a_transition_equals_a_section_three_windows_long() {
+    for support in SUPPORTS {
+        let periods = 3 * window_periods(support);
+        let x0 = 0.5 * periods as f64 * period(support) + 12.5;
+        let path = route_file(&format!("window-{support:?}"), &transition(support, x0 + 8.0));
+        let mut section = case(support);
+        section.rail.dip_depth = 0.0;
+        section.speed = 60.0;
+        section.x0 = x0;
+        section.track.route = path.to_string_lossy().into_owned();
+        section.track.length = periods as f64 * period(support);
+        section.track.elements = periods;
+        section.probes = [x0 - 10.0, x0 + 5.0, x0 + 40.0];
+        let mut window = section.clone();
+        window.track.extent = traintrack::model::track::TrackExtent::Endless;
+        window.track.length = 100.0;
+        window.track.elements = 200;
+        let t = 30.0 / 60.0;
+        let reference = common::sim::record(&mut new_sim(&section), t, signals);
+        let mut sim = new_sim(&window);
+        let start = sim.window_x0();
+        let e = common::sim::worst_relative(&common::sim::record(&mut sim, t, signals), &reference);
+        assert!(sim.window_x0() >= start + 28.0, "the window travelled with the train");
+        let uniform = common::sim::record(
+            &mut new_sim(&Config {
+                track: TrackConfig {
+                    route: String::new(),
+                    ..section.track.clone()
+                },
+                ..section.clone()
+            }),
+            t,
+            signals,
+        );
+        let effect = common::sim::worst_relative(&uniform, &reference);
+        common::report_value(
+            &format!("route window vs section {support:?}"),
+            "worst relative to peak",
+            e,
+        );
+        common::report_value(
+            &format!("route transition effect {support:?}"),
+            "worst relative to peak",
+            effect,
+        );
+        assert!(effect > 0.05, "{support:?}: the transition changes the run ({effect})");
+        // The contract's criterion is 1e-3 of peak; measured at most 4.7e-9 (support 3), so 5e-7
+        // catches a window that keeps a stretch's track after leaving it.
+        assert!(e < 5e-7, "{support:?}: {e}");
+        std::fs::remove_file(path).unwrap();
+    }
+}
+
+/// A route whose rows lie beyond the window's reach over the run, and one whose rows equal the
+/// parameters, give the endless track's run without a route bit for bit: the window's data
+/// repeat, so nothing is reassembled (the uniform window's cost).
+#[test]
+fn the_window_over_a_uniform_stretch_is_the_run_without_a_route_bit_for_bit() {
+    for support in SUPPORTS {
+        let mut plain = case(support);
+        plain.track.extent = traintrack::model::track::TrackExtent::Endless;
+        plain.x0 = 1000.0;
+        plain.rail.dip_x = 1010.0;
+        let (header, row) = columns(&plain, |p| p);
+        let far = transition(support, 1300.0);
+        let equal = format!("x,{header}\n900,{row}\n1020.2,{row}\n1040.7,{row}\n");
+        for (name, text) in [("beyond", far), ("equal", equal)] {
+            let path = route_file(&format!("uniform-{name}-{support:?}"), &text);
+            let mut routed = plain.clone();
+            routed.track.route = path.to_string_lossy().into_owned();
+            let start = new_sim(&routed).window_x0();
+            let (a, b) = (run_steps(new_sim(&plain), 3000), run_steps(new_sim(&routed), 3000));
+            assert!(b.window_x0() >= start + 10.0, "the window shifted");
+            assert!(bits(&a) == bits(&b), "{support:?} {name}");
+            std::fs::remove_file(path).unwrap();
+        }
+    }
+}
+
+/// A state taken over the transition and restored into a simulation whose window is still at the
+/// start (its matrices those of the stretch there) continues bit for bit: the restore reassembles
+/// the window's track for the state's window.
+#[test]
+fn a_state_restored_over_a_transition_continues_bit_for_bit() {
+    let support = Support::ThreeLayer;
+    let mut c = case(support);
     c.track.extent = traintrack::model::track::TrackExtent::Endless;
-    let e = Simulation::new(&c).unwrap_err();
-    assert!(e.expected.contains("track.extent = 1"), "{e}");
+    c.x0 = 500.0;
+    c.rail.dip_depth = 0.0;
+    c.speed = 60.0;
+    let path = route_file("window-restore", &transition(support, 508.0));
+    c.track.route = path.to_string_lossy().into_owned();
+    let mut sim = run_steps(new_sim(&c), 2000);
+    let taken = sim.state().clone();
+    let mut fresh = new_sim(&c);
+    fresh.restore(&taken).unwrap();
+    // The energy reads the window's matrices: those of the restored window at once.
+    assert_eq!(fresh.energy().to_bits(), sim.energy().to_bits());
+    sim = run_steps(sim, 2000);
+    fresh = run_steps(fresh, 2000);
+    assert!(bits(&sim) == bits(&fresh));
     std::fs::remove_file(path).unwrap();
 }

@@ -14,8 +14,9 @@ use super::response::{self, BodyResponse, SleeperResponse, TrackPoint, VehicleRe
 use super::solver::{SetupError, StepFailure, Steppers};
 use super::state::{Bounded, Clock, ContactMisfit, OutOfBounds, State};
 use super::system::System;
-use super::track::RouteTable;
+use super::track::window::RouteUnderWindow;
 use super::track::Support;
+use super::track::{RouteTable, TrackMatrices};
 use super::validation::{number, ConfigError};
 use super::vehicle::DOFS;
 use std::fmt;
@@ -156,6 +157,12 @@ pub struct Simulation {
     repeat_told: bool,
     /// When and at what speed the step in use last changed during the current call (told once).
     step_change: Option<(f64, f64)>,
+    /// The route's data under the endless track's window, which its matrices were assembled
+    /// from (None without a route or on the section).
+    route_window: Option<RouteUnderWindow>,
+    /// Whether the steppers were built for matrices the window has since left (rebuilt before
+    /// the next step: the one set-up a shift onto a changing stretch costs).
+    stale_steppers: bool,
 }
 
 impl Simulation {
@@ -178,7 +185,15 @@ impl Simulation {
         let mut contacts = ContactSet::new(system.law, system.train.axles(), system.train.axle_load);
         let state = State::at_start(&system, &mut contacts, &Inputs::zero());
         let steppers = Steppers::new(&system).map_err(|e| setup_error(config, e))?;
+        let route_window = match (&system.window, &system.route) {
+            (Some(window), Some(route)) => {
+                Some(RouteUnderWindow::new(window, route, &config.track, state.window_start))
+            }
+            _ => None,
+        };
         Ok(Self {
+            route_window,
+            stale_steppers: false,
             saved: state.clone(),
             system,
             state,
@@ -278,6 +293,7 @@ impl Simulation {
         let result = self.take_steps(h);
         if result.is_err() {
             self.state.copy_from(&self.saved);
+            self.carry_route(self.state.window_start);
             self.step_change = None;
         }
         result
@@ -397,9 +413,28 @@ impl Simulation {
         while window.must_shift(self.state.window_start, end) {
             self.state.shift_window(window, &self.system.track.free);
         }
+        self.carry_route(self.state.window_start);
+    }
+
+    /// The window's track assembled again for the window at `start` when the route's data under
+    /// it differ from those its matrices have (model.md 2e); the steppers follow before the next
+    /// step. Over a stretch whose data repeat nothing is done.
+    fn carry_route(&mut self, start: i64) {
+        let sys = &mut self.system;
+        let (Some(under), Some(window), Some(route)) = (&mut self.route_window, &sys.window, &sys.route) else {
+            return;
+        };
+        if under.follow(window, route, &sys.config.track, start) {
+            sys.matrices = TrackMatrices::new(&sys.track, &sys.config.track, Some(route), window.origin(start));
+            self.stale_steppers = true;
+        }
     }
 
     fn solve_step(&mut self, h: f64) -> Result<(), StepFailure> {
+        if self.stale_steppers {
+            self.steppers = Steppers::new(&self.system).map_err(StepFailure::Setup)?;
+            self.stale_steppers = false;
+        }
         let motion = self.state.motion.advanced(h, self.state.inputs.train_acceleration);
         // The speed was checked against the law's stable step at initialization; an accelerating
         // train may leave that range.
@@ -651,6 +686,9 @@ impl Simulation {
     pub fn start_with(&mut self, inputs: &Inputs) {
         let mut held = self.state.inputs.clone();
         held.overwrite(inputs);
+        if let Some(window) = &self.system.window {
+            self.carry_route(window.centred(self.system.config.x0));
+        }
         self.state = State::at_start(&self.system, &mut self.contacts, &held);
         self.saved.copy_from(&self.state);
     }
@@ -748,6 +786,7 @@ impl Simulation {
         }
         self.check_contact(state)?;
         self.state.copy_from(state);
+        self.carry_route(state.window_start);
         Ok(())
     }
 }

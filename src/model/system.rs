@@ -1,5 +1,8 @@
 //! What a validated [`Config`] builds once and never changes while the simulation runs: the
-//! track and its matrices, the train's layout, the vehicle matrices and the contact law.
+//! track and its matrices, the train's layout, the vehicle matrices and the contact law. One
+//! exception: the endless track's window over a route ([`super::track::Route`]) has the matrices
+//! of the stretch under it, which the simulation reassembles when a shift changes that stretch
+//! (model.md 2e).
 
 use super::config::{Config, VehicleConfig};
 use super::contact::ContactLaw;
@@ -177,6 +180,8 @@ impl System {
             }
         };
         let bounds = PhysicalBounds::new(config, train.axle_load, irregularity.largest());
+        // The track at the start: the section, or the window with the train centred in it.
+        let start_origin = window.as_ref().map_or(0.0, |w| w.origin(w.centred(config.x0)));
         Ok(Self {
             window,
             dof_bounds: DofBounds::new(&bounds, &track, config),
@@ -184,7 +189,7 @@ impl System {
             refinement: config.refinement(),
             config: config.clone(),
             law: config.contact_law()?,
-            matrices: TrackMatrices::new(&track, &config.track, route.as_ref(), 0.0),
+            matrices: TrackMatrices::new(&track, &config.track, route.as_ref(), start_origin),
             route,
             track,
             train,
@@ -210,18 +215,10 @@ impl System {
     }
 }
 
-/// What this build solves of a route: the section (extent 1), every sleeper supported (the
-/// window's carriage of the route and the voids' active set are not built yet, and a value the
-/// FMU accepted must run as the model says).
+/// What this build solves of a route: every sleeper supported (the voids' active set is not built
+/// yet, and a value the FMU accepted must run as the model says).
 fn check_route_scope(config: &Config, route: &Route) -> Result<(), ConfigError> {
     let path = format!("\"{}\"", config.track.route);
-    if config.track.extent == TrackExtent::Endless {
-        return Err(reject(
-            "track.route",
-            path,
-            "track.extent = 1 (the section): this build does not carry a route through the endless track's window yet",
-        ));
-    }
     if route.has_voids() {
         return Err(reject(
             "track.route",

@@ -15,6 +15,7 @@
 //! parameters assembles the same matrices bit for bit.
 
 use super::supports::{SleeperConfig, Support};
+use super::TrackConfig;
 use crate::model::data_file;
 use crate::model::serde_bits;
 use crate::model::validation::{in_range, number, ConfigError};
@@ -294,6 +295,28 @@ impl Route {
             subgrade_c: v(Field::SubgradeC, base.subgrade_c),
             ..base.clone()
         }
+    }
+
+    /// Every field's value at x (in [`Field::ALL`]'s order), the parameters' where no row gives
+    /// one: two places with equal data carry the same track.
+    pub fn local(&self, cfg: &TrackConfig, x: f64) -> [f64; 13] {
+        let s = &cfg.sleepers;
+        let parameters = [
+            s.pad_k,
+            s.pad_c,
+            s.sleeper_mass,
+            s.substructure_k,
+            s.substructure_c,
+            s.ballast_k,
+            s.ballast_c,
+            s.ballast_mass,
+            s.subgrade_k,
+            s.subgrade_c,
+            0.0,
+            cfg.k,
+            cfg.c,
+        ];
+        std::array::from_fn(|f| self.value(Field::ALL[f], x, parameters[f]))
     }
 
     /// The gap under the sleeper at x, m (0 where no row gives one).

@@ -7,7 +7,13 @@
 //! so the window's matrices, their factorization and the band of the inverse are the same after a
 //! shift: the solver sees one constant banded system and a shift of its state vectors. Nothing here
 //! depends on what carries the rail beyond p and the DOFs per period.
+//!
+//! Over a route (model.md 2e) the window carries the route's data ([`RouteUnderWindow`]): where a
+//! shift leaves the data under the window as they were (a uniform stretch), nothing changes; where
+//! it brings in different data, the window's track is assembled and factored again, once for that
+//! shift.
 
+use super::route::Route;
 use super::TrackConfig;
 use crate::model::validation::{number, reject, ConfigError};
 
@@ -97,6 +103,12 @@ impl Window {
         ((centre - 0.5 * self.length()) / self.period).round() as i64
     }
 
+    /// Route position of the midpoint of period k of the window at `start` (a sleeper, or an
+    /// element's midpoint), m.
+    pub fn midpoint(&self, start: i64, k: usize) -> f64 {
+        self.origin(start) + (k as f64 + 0.5) * self.period
+    }
+
     /// Track ahead of the front axle, m.
     pub fn ahead(&self, start: i64, x_front: f64) -> f64 {
         self.origin(start) + self.length() - (x_front - self.front)
@@ -144,6 +156,58 @@ impl Window {
             number(ahead),
             number(behind)
         ))
+    }
+}
+
+/// The route's data under the window's periods (model.md 2e: the window carries the route), for
+/// the window at `start`: what the window's matrices were assembled from. A shift over a stretch
+/// whose data repeat leaves them equal, so the track is not reassembled there and a uniform
+/// stretch steps at the uniform window's cost.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RouteUnderWindow {
+    start: i64,
+    /// Per period, every field's value at its midpoint ([`Route::local`]).
+    data: Vec<[f64; 13]>,
+}
+
+impl RouteUnderWindow {
+    pub fn new(window: &Window, route: &Route, cfg: &TrackConfig, start: i64) -> Self {
+        let data = (0..window.periods)
+            .map(|k| route.local(cfg, window.midpoint(start, k)))
+            .collect();
+        Self { start, data }
+    }
+
+    pub fn start(&self) -> i64 {
+        self.start
+    }
+
+    /// Moves to the window at `start`; true when the data under it differ from those before (its
+    /// track must be assembled again). No allocation.
+    pub fn follow(&mut self, window: &Window, route: &Route, cfg: &TrackConfig, start: i64) -> bool {
+        if start == self.start {
+            return false;
+        }
+        let mut changed = false;
+        let keep = match start - self.start {
+            // Periods still in the window move back; only the entering ones are read.
+            d @ 1.. if (d as usize) < self.data.len() => {
+                let d = d as usize;
+                for k in 0..self.data.len() - d {
+                    changed |= self.data[k] != self.data[k + d];
+                    self.data[k] = self.data[k + d];
+                }
+                self.data.len() - d
+            }
+            _ => 0,
+        };
+        for k in keep..self.data.len() {
+            let local = route.local(cfg, window.midpoint(start, k));
+            changed |= self.data[k] != local;
+            self.data[k] = local;
+        }
+        self.start = start;
+        changed
     }
 }
 
