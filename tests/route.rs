@@ -7,7 +7,7 @@
 //! with the local values; a restored state carries the route's rows (no file is read). The window
 //! over a transition equals a section three windows long; over a uniform stretch it is the run
 //! without a route bit for bit. And the file's errors through the model (a directory, a missing
-//! file, what this build refuses).
+//! file, a bad row).
 
 mod common;
 
@@ -285,10 +285,6 @@ fn a_bad_route_is_a_configuration_error_naming_track_route() {
     c.track.route = path.to_string_lossy().into_owned();
     let e = Simulation::new(&c).unwrap_err();
     assert!(e.expected.contains("line 3 (row 2): column pad.k"), "{e}");
-    // What this build does not solve yet is refused, not run wrongly.
-    std::fs::write(&path, "x,gap\n10,0.001\n11,0\n").unwrap();
-    let e = Simulation::new(&c).unwrap_err();
-    assert!(e.expected.contains("voided sleepers"), "{e}");
     std::fs::remove_file(path).unwrap();
 }
 

@@ -16,7 +16,7 @@ use super::state::{Bounded, Clock, ContactMisfit, OutOfBounds, State};
 use super::system::System;
 use super::track::window::RouteUnderWindow;
 use super::track::Support;
-use super::track::{RouteTable, TrackMatrices};
+use super::track::{RouteTable, TrackMatrices, Voids};
 use super::validation::{number, ConfigError};
 use super::vehicle::DOFS;
 use std::fmt;
@@ -163,6 +163,10 @@ pub struct Simulation {
     /// Whether the steppers were built for matrices the window has since left (rebuilt before
     /// the next step: the one set-up a shift onto a changing stretch costs).
     stale_steppers: bool,
+    /// The state at the start of an internal step over voided sleepers, to solve it again from
+    /// with another set of bearing layers; and the set a solve ends with.
+    void_start: State,
+    bearing_found: Vec<bool>,
 }
 
 impl Simulation {
@@ -181,9 +185,9 @@ impl Simulation {
         Self::with(config, System::from_state(config, points, route)?)
     }
 
-    fn with(config: &Config, system: System) -> Result<Self, ConfigError> {
+    fn with(config: &Config, mut system: System) -> Result<Self, ConfigError> {
         let mut contacts = ContactSet::new(system.law, system.train.axles(), system.train.axle_load);
-        let state = State::at_start(&system, &mut contacts, &Inputs::zero());
+        let state = start_over_voids(&mut system, &mut contacts, &Inputs::zero());
         let steppers = Steppers::new(&system).map_err(|e| setup_error(config, e))?;
         let route_window = match (&system.window, &system.route) {
             (Some(window), Some(route)) => {
@@ -194,6 +198,8 @@ impl Simulation {
         Ok(Self {
             route_window,
             stale_steppers: false,
+            void_start: state.clone(),
+            bearing_found: Vec::with_capacity(system.track.sleepers()),
             saved: state.clone(),
             system,
             state,
@@ -294,6 +300,7 @@ impl Simulation {
         if result.is_err() {
             self.state.copy_from(&self.saved);
             self.carry_route(self.state.window_start);
+            self.sync_voids();
             self.step_change = None;
         }
         result
@@ -377,7 +384,7 @@ impl Simulation {
     /// the solver. A step whose contact iteration does not converge is retried as shorter substeps.
     fn advance(&mut self, h: f64, time: f64) -> Result<(), StepError> {
         self.follow_train(h);
-        match self.solve_step(h) {
+        match self.solve_over_voids(h) {
             Err(StepFailure::NotConverged { .. }) => self.substeps(h, time)?,
             other => other.map_err(|e| self.failure(time, e))?,
         }
@@ -395,7 +402,7 @@ impl Simulation {
     fn substeps(&mut self, h: f64, time: f64) -> Result<(), StepError> {
         let n = self.system.config.solver.retry_substeps;
         for _ in 0..n {
-            self.solve_step(h / n as f64).map_err(|e| self.failure(time, e))?;
+            self.solve_over_voids(h / n as f64).map_err(|e| self.failure(time, e))?;
         }
         Ok(())
     }
@@ -425,9 +432,65 @@ impl Simulation {
             return;
         };
         if under.follow(window, route, &sys.config.track, start) {
-            sys.matrices = TrackMatrices::new(&sys.track, &sys.config.track, Some(route), window.origin(start));
+            let origin = window.origin(start);
+            sys.voids = Voids::new(&sys.track, &sys.config.track, route, origin).map(|v| {
+                let mut bearing = vec![false; v.voids.len()];
+                v.bearing(&self.state.q, &self.state.qd, &mut bearing);
+                (v, bearing)
+            });
+            assemble(sys, origin);
             self.stale_steppers = true;
         }
+    }
+
+    /// The voided layers the matrices hold as bearing set to those the state gives (after a
+    /// restore or a rolled-back call, so that the instance is as the state says).
+    fn sync_voids(&mut self) {
+        let Some((voids, bearing)) = &mut self.system.voids else {
+            return;
+        };
+        self.bearing_found.resize(voids.voids.len(), false);
+        voids.bearing(&self.state.q, &self.state.qd, &mut self.bearing_found);
+        if *bearing != self.bearing_found {
+            bearing.copy_from_slice(&self.bearing_found);
+            let origin = self.system.matrices.origin;
+            assemble(&mut self.system, origin);
+            self.stale_steppers = true;
+        }
+    }
+
+    /// One internal step over voided sleepers (model.md 2e): solved for the bearing layers of
+    /// the step's start, then again from the start for the set the end state gives, until the
+    /// two agree (each solve iterates the wheels' contact set inside it).
+    fn solve_over_voids(&mut self, h: f64) -> Result<(), StepFailure> {
+        let Some((voids, bearing)) = &self.system.voids else {
+            return self.solve_step(h);
+        };
+        self.void_start.copy_from(&self.state);
+        self.bearing_found.resize(voids.voids.len(), false);
+        voids.bearing(&self.state.q, &self.state.qd, &mut self.bearing_found);
+        let mut changed = *bearing != self.bearing_found;
+        for _ in 0..MAX_BEARING_ITERATIONS {
+            if changed {
+                if let Some((_, bearing)) = &mut self.system.voids {
+                    bearing.copy_from_slice(&self.bearing_found);
+                }
+                let origin = self.system.matrices.origin;
+                assemble(&mut self.system, origin);
+                self.stale_steppers = true;
+            }
+            self.solve_step(h)?;
+            let Some((voids, bearing)) = &self.system.voids else {
+                unreachable!("voids are kept")
+            };
+            voids.bearing(&self.state.q, &self.state.qd, &mut self.bearing_found);
+            changed = *bearing != self.bearing_found;
+            if !changed {
+                return Ok(());
+            }
+            self.state.copy_from(&self.void_start);
+        }
+        Err(StepFailure::NotConverged { axle: 0 })
     }
 
     fn solve_step(&mut self, h: f64) -> Result<(), StepFailure> {
@@ -689,7 +752,8 @@ impl Simulation {
         if let Some(window) = &self.system.window {
             self.carry_route(window.centred(self.system.config.x0));
         }
-        self.state = State::at_start(&self.system, &mut self.contacts, &held);
+        self.state = start_over_voids(&mut self.system, &mut self.contacts, &held);
+        self.stale_steppers |= self.system.voids.is_some();
         self.saved.copy_from(&self.state);
     }
 
@@ -787,8 +851,49 @@ impl Simulation {
         self.check_contact(state)?;
         self.state.copy_from(state);
         self.carry_route(state.window_start);
+        self.sync_voids();
         Ok(())
     }
+}
+
+/// Most solves of one internal step over voided sleepers (each a set of bearing layers), and most
+/// static solves of the start: a set is found in two or three.
+const MAX_BEARING_ITERATIONS: usize = 16;
+
+/// The window's (or section's) matrices assembled again for the route under it and the voided
+/// layers that bear.
+fn assemble(sys: &mut System, origin: f64) {
+    sys.matrices = TrackMatrices::new(
+        &sys.track,
+        &sys.config.track,
+        sys.route.as_ref(),
+        origin,
+        sys.voids.as_ref().map(|(v, b)| (v, &b[..])),
+    );
+}
+
+/// The start of model.md 2d over voided sleepers: the static equilibrium for an assumed set of
+/// bearing layers (first: none), then again for the set it gives (closed: e >= g), until the two
+/// agree. Without voids, the start as it always was.
+fn start_over_voids(sys: &mut System, contacts: &mut ContactSet, inputs: &Inputs) -> State {
+    let mut state = State::at_start(sys, contacts, inputs);
+    if sys.voids.is_none() {
+        return state;
+    }
+    let mut found = Vec::new();
+    for _ in 0..MAX_BEARING_ITERATIONS {
+        let Some((voids, bearing)) = &mut sys.voids else { break };
+        found.resize(voids.voids.len(), false);
+        voids.bearing(&state.q, &state.qd, &mut found);
+        if *bearing == found {
+            break;
+        }
+        bearing.copy_from_slice(&found);
+        let origin = sys.matrices.origin;
+        assemble(sys, origin);
+        state = State::at_start(sys, contacts, inputs);
+    }
+    state
 }
 
 /// A step solver that cannot be set up is a configuration the model cannot run: name the fields.

@@ -10,7 +10,7 @@ use super::irregularity::{Irregularity, ProfilePoints};
 use super::limits::{MAX_ACTUATOR_FORCE, MAX_ELEMENTS};
 use super::refinement::Refinement;
 use super::track::window::Window;
-use super::track::{Route, RouteTable, Shape, Track, TrackExtent, TrackMatrices};
+use super::track::{Route, RouteTable, Shape, Track, TrackExtent, TrackMatrices, Voids};
 use super::train::Train;
 use super::validation::{reject, ConfigError};
 use super::vehicle::{self, VehicleMatrices};
@@ -30,6 +30,9 @@ pub struct System {
     pub irregularity: Irregularity,
     /// The support along the route (`track.route`), None without one.
     pub route: Option<Route>,
+    /// The voided sleepers of the computed track (None without any), and which of them the
+    /// matrices hold as bearing.
+    pub voids: Option<(Voids, Vec<bool>)>,
     pub bounds: PhysicalBounds,
     /// The bounds DOF by DOF, for the check after every step.
     pub dof_bounds: DofBounds,
@@ -87,7 +90,8 @@ pub struct PhysicalBounds {
 }
 
 impl PhysicalBounds {
-    fn new(config: &Config, axle_load: f64, largest_r: f64) -> Self {
+    /// A voided sleeper may sink by its gap before it bears: `largest_gap` adds to the scale.
+    fn new(config: &Config, axle_load: f64, largest_r: f64, largest_gap: f64) -> Self {
         let t = &config.track;
         let train_load = if config.vehicles > 0 { axle_load } else { 0.0 };
         let load = config
@@ -96,7 +100,7 @@ impl PhysicalBounds {
             .fold(train_load, |m, &(_, f)| m.max(f.abs()));
         let static_deflection = t.point_load_deflection(load);
         let scale = if static_deflection > 0.0 {
-            static_deflection
+            static_deflection + largest_gap
         } else {
             f64::INFINITY
         };
@@ -159,9 +163,6 @@ impl System {
     }
 
     fn with(config: &Config, irregularity: Irregularity, route: Option<Route>) -> Result<Self, ConfigError> {
-        if let Some(route) = &route {
-            check_route_scope(config, route)?;
-        }
         let train = Train::new(config.vehicles, &config.vehicle, config.axle_load());
         let (track, window) = match config.track.extent {
             TrackExtent::Section => (Track::new(&config.track), None),
@@ -179,9 +180,18 @@ impl System {
                 (Track::new(&window.section(&config.track)), Some(window))
             }
         };
-        let bounds = PhysicalBounds::new(config, train.axle_load, irregularity.largest());
+        let largest_gap = route.as_ref().map_or(0.0, Route::largest_gap);
+        let bounds = PhysicalBounds::new(config, train.axle_load, irregularity.largest(), largest_gap);
         // The track at the start: the section, or the window with the train centred in it.
         let start_origin = window.as_ref().map_or(0.0, |w| w.origin(w.centred(config.x0)));
+        // Every voided layer open at first: the start finds which bear (model.md 2d).
+        let voids = route
+            .as_ref()
+            .and_then(|r| Voids::new(&track, &config.track, r, start_origin))
+            .map(|v| {
+                let n = v.voids.len();
+                (v, vec![false; n])
+            });
         Ok(Self {
             window,
             dof_bounds: DofBounds::new(&bounds, &track, config),
@@ -189,7 +199,14 @@ impl System {
             refinement: config.refinement(),
             config: config.clone(),
             law: config.contact_law()?,
-            matrices: TrackMatrices::new(&track, &config.track, route.as_ref(), start_origin),
+            matrices: TrackMatrices::new(
+                &track,
+                &config.track,
+                route.as_ref(),
+                start_origin,
+                voids.as_ref().map(|(v, b)| (v, &b[..])),
+            ),
+            voids,
             route,
             track,
             train,
@@ -206,6 +223,7 @@ impl System {
             .moving_forces
             .iter()
             .filter_map(move |&(d, f)| self.track.shape_at(x_front - d - origin).map(|s| (s, f)))
+            .chain(self.matrices.preload.iter().copied())
     }
 
     /// Route position of the computed track's rear end for a window `start` periods along the
@@ -213,20 +231,6 @@ impl System {
     pub fn origin(&self, start: i64) -> f64 {
         self.window.as_ref().map_or(0.0, |w| w.origin(start))
     }
-}
-
-/// What this build solves of a route: every sleeper supported (the voids' active set is not built
-/// yet, and a value the FMU accepted must run as the model says).
-fn check_route_scope(config: &Config, route: &Route) -> Result<(), ConfigError> {
-    let path = format!("\"{}\"", config.track.route);
-    if route.has_voids() {
-        return Err(reject(
-            "track.route",
-            path,
-            "gaps of 0: this build does not solve voided sleepers (gap > 0) yet",
-        ));
-    }
-    Ok(())
 }
 
 /// Distances behind the train front of its front-most and rear-most loads (axles and moving

@@ -14,12 +14,14 @@ use serde::{Deserialize, Serialize};
 pub mod beam;
 pub mod route;
 pub mod supports;
+pub mod voids;
 pub mod window;
 
 pub use beam::Shape;
 use beam::{element_bending, element_mass, hermite};
 pub use route::{Route, RouteTable};
 pub use supports::{Layout, SleeperConfig, Support};
+pub use voids::Voids;
 
 /// Boundary conditions at x = 0 and x = L (`track.ends`; its codes and `Default`, the start, are
 /// the seam's).
@@ -282,12 +284,23 @@ pub struct TrackMatrices {
     pub stiffness: SymBand,
     /// C and K's rows that repeat with the track's period, for the load of every step.
     load: PeriodicPair,
+    /// Constant forces on the track: k g on each bearing voided layer (its offset, model.md 2e).
+    pub preload: Vec<(Shape, f64)>,
+    /// Route position of the assembled track's rear end, m.
+    pub origin: f64,
 }
 
 impl TrackMatrices {
     /// The matrices of `track` with the data `cfg` and, where it differs from them, the `route`'s
-    /// (the computed track's rear end at route position `origin`).
-    pub fn new(track: &Track, cfg: &TrackConfig, route: Option<&Route>, origin: f64) -> Self {
+    /// (the computed track's rear end at route position `origin`); a voided layer only where
+    /// `voids` says it bears.
+    pub fn new(
+        track: &Track,
+        cfg: &TrackConfig,
+        route: Option<&Route>,
+        origin: f64,
+        voids: Option<(&Voids, &[bool])>,
+    ) -> Self {
         let (inertia, damping, stiffness) = match track.layout.support {
             Support::Continuous => {
                 let mut m = (
@@ -306,15 +319,33 @@ impl TrackMatrices {
                     track.bending.scaled(cfg.mu * cfg.ei),
                     track.bending.scaled(cfg.ei),
                 );
-                let sleeper = |i: usize| match route {
-                    None => cfg.sleepers.clone(),
-                    Some(route) => route.sleeper(&cfg.sleepers, origin + track.sleeper_x(i)),
+                let sleeper = |i: usize| {
+                    let mut local = match route {
+                        None => cfg.sleepers.clone(),
+                        Some(route) => route.sleeper(&cfg.sleepers, origin + track.sleeper_x(i)),
+                    };
+                    let open = voids.and_then(|(v, bearing)| v.of_sleeper(i).map(|j| !bearing[j]));
+                    if open == Some(true) {
+                        (local.substructure_k, local.substructure_c) = (0.0, 0.0);
+                        (local.ballast_k, local.ballast_c) = (0.0, 0.0);
+                    }
+                    local
                 };
                 supports::add_layers(&track.layout, sleeper, &mut m.0, &mut m.1, &mut m.2);
                 m
             }
         };
+        let preload = voids.map_or_else(Vec::new, |(v, bearing)| {
+            v.voids
+                .iter()
+                .zip(bearing)
+                .filter(|(_, &bears)| bears)
+                .map(|(void, _)| (void.layer, void.k * void.gap))
+                .collect()
+        });
         Self {
+            preload,
+            origin,
             load: PeriodicPair::new(&damping, &stiffness, track.dofs_per_period()),
             inertia,
             damping,

@@ -324,9 +324,11 @@ impl Route {
         self.value(Field::Gap, x, 0.0)
     }
 
-    /// Whether any row voids a sleeper (a gap > 0).
-    pub fn has_voids(&self) -> bool {
-        self.changes[Field::Gap as usize].iter().any(|&(_, g)| g > 0.0)
+    /// The largest gap of any row, m.
+    pub fn largest_gap(&self) -> f64 {
+        self.changes[Field::Gap as usize]
+            .iter()
+            .fold(0.0, |m, &(_, g)| m.max(g))
     }
 
     /// The continuous foundation (k, c) at x, from the parameters (k, c) and the route.
@@ -497,7 +499,7 @@ mod tests {
             (0.0, 0.002, 0.002, 0.0)
         );
         assert_eq!(r.sleeper(&base, 25.0).pad_c, base.pad_c, "a field without a column");
-        assert!(r.has_voids());
+        assert_eq!(r.largest_gap(), 0.002);
         assert_eq!(r.table().rows(), 3);
     }
 
