@@ -232,9 +232,9 @@ fn outputs_are_listed_in_model_structure_and_calculated() {
         .filter(|&i| attribute(elements[i - 1], "causality") == Some("output"))
         .collect();
     // 3 probes x 3 + 16 vehicles x (6 body + 2 x 7 bogie + 4 x 8 wheelset) + 3 train outputs
-    // + 3 probes x 3 sleeper outputs (sleeper.z, railseat.F, ballast.z) + track.window.x0
-    // + solver.dt_used.
-    assert_eq!(outputs.len(), 9 + 16 * 52 + 3 + 9 + 1 + 1);
+    // + 3 probes x 5 sleeper outputs (sleeper.z, railseat.F, ballast.z, sleeper.F, sleeper.gap)
+    // + track.window.x0 + solver.dt_used.
+    assert_eq!(outputs.len(), 9 + 16 * 52 + 3 + 15 + 1 + 1);
     let structure = &MODEL_DESCRIPTION_XML[MODEL_DESCRIPTION_XML.find("<ModelStructure>").unwrap()..];
     let unknowns: Vec<usize> = structure
         .split("<Unknown index=\"")

@@ -453,3 +453,45 @@ fn a_state_restored_over_a_transition_continues_bit_for_bit() {
     assert!(bits(&sim) == bits(&fresh));
     std::fs::remove_file(path).unwrap();
 }
+
+/// The rail seat and layer outputs read the sleeper's own data: on a 25 m section whose route
+/// stiffens the pads and the substructure from x = 11.5 m, a standing vehicle's front bogie over
+/// both stretches (its rear bogie off the section); each pad's force is its own k_p (w - z) and each
+/// layer's k_s z, and together they carry the two axles (the rail's pinned ends, over 10 m away,
+/// carry a negligible part).
+#[test]
+fn the_sleeper_outputs_read_the_routes_data_there() {
+    let path = route_file("outputs", "x,pad.k,substructure.k\n11.5,4.8e8,1.5e8\n");
+    let mut c = case(Support::TwoLayer);
+    c.track.length = 25.0;
+    c.speed = 0.0;
+    c.x0 = 12.8125 + 2.5;
+    c.rail.dip_depth = 0.0;
+    c.probes = [1.0, 2.0, 3.0];
+    c.track.route = path.to_string_lossy().into_owned();
+    let sim = new_sim(&c);
+    let (mut pads, mut layers) = (0.0, 0.0);
+    for i in 0..40 {
+        let x = (i as f64 + 0.5) * 0.625;
+        let (kp, ks) = if x >= 11.5 { (4.8e8, 1.5e8) } else { (2.4e8, 9.6e7) };
+        let s = sim.sleeper_near(x);
+        let w = sim.track_point(x).w;
+        assert!(
+            (s.railseat_force - kp * (w - s.z)).abs() <= 1e-6 * s.railseat_force.abs().max(1.0),
+            "pad {i}"
+        );
+        assert!(
+            (s.layer_force - ks * s.z).abs() <= 1e-9 * s.layer_force.abs().max(1.0),
+            "layer {i}"
+        );
+        pads += s.railseat_force;
+        layers += s.layer_force;
+    }
+    let q = c.axle_load();
+    // Measured: the ends carry 1.9e-6 of it.
+    assert!(
+        (pads - 2.0 * q).abs() < 2e-5 * q && (layers - pads).abs() < 1e-9 * q,
+        "{pads} {layers} {q}"
+    );
+    std::fs::remove_file(path).unwrap();
+}

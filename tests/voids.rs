@@ -189,6 +189,26 @@ fn a_standing_train_over_a_void_is_the_independent_static_solve_with_its_closing
                 );
             }
         }
+        // The outputs probe[i].sleeper.F and .gap: each sleeper's layer force and open gap.
+        let mut carried = 0.0;
+        for (i, &zi) in z.iter().enumerate() {
+            let out = sim.sleeper_near(sleeper_x(i));
+            let (force, open) = match voided.iter().position(|&(j, _)| j == i) {
+                Some(v) if bears[v] => (c.track.sleepers.substructure_k * (zi - g), 0.0),
+                Some(_) => (0.0, g - zi),
+                None => (c.track.sleepers.substructure_k * zi, 0.0),
+            };
+            assert!(
+                (out.layer_force - force).abs() < 1e-9 * q && (out.gap - open).abs() < 1e-12,
+                "sleeper {i}"
+            );
+            carried += out.layer_force;
+        }
+        // The rest of the two axle loads goes to the rail's pinned ends, 5 m from the rear axle.
+        assert!(
+            carried < 2.0 * q && carried > 0.99 * 2.0 * q,
+            "the layers carry {carried} N"
+        );
         common::report_value(
             &format!("void standing {first}..={last} gap {g}"),
             "max |FMU - dense| / peak w",

@@ -3,6 +3,7 @@
 
 use super::state::State;
 use super::system::System;
+use super::track::Support;
 use super::train::{vehicle_dof, Axle};
 use super::vehicle::{self, BODY_PHI, BODY_Z, BOGIE, WHEELSETS};
 
@@ -71,6 +72,11 @@ pub struct SleeperResponse {
     pub z_t: f64,
     pub railseat_force: f64,
     pub ballast_z: f64,
+    /// The force in the layer under the sleeper (support 2: to the ground; 3: to its ballast
+    /// mass), compression positive; 0 while a void is open.
+    pub layer_force: f64,
+    /// The open gap under the sleeper, m (0 while it bears).
+    pub gap: f64,
 }
 
 /// Sleeper i (0-based); zero for the continuous support.
@@ -80,12 +86,30 @@ pub fn sleeper(sys: &System, s: &State, i: usize) -> SleeperResponse {
         return SleeperResponse::default();
     };
     let w = sys.track.rail_dof_at_sleeper(i);
-    let c = &sys.config.track.sleepers;
+    let base = &sys.config.track.sleepers;
+    // The sleeper's own data: the route's there, else the parameters.
+    let c = sys.route.as_ref().map_or_else(
+        || base.clone(),
+        |r| r.sleeper(base, sys.origin(s.window_start) + sys.track.sleeper_x(i)),
+    );
+    let ballast = layout.ballast_dof(i);
+    let (below, below_t) = ballast.map_or((0.0, 0.0), |b| (s.q[b], s.qd[b]));
+    let (k, damping) = match layout.support {
+        Support::ThreeLayer => (c.ballast_k, c.ballast_c),
+        Support::TwoLayer | Support::Continuous => (c.substructure_k, c.substructure_c),
+    };
+    let void = sys
+        .voids
+        .as_ref()
+        .and_then(|(v, _)| v.of_sleeper(i).map(|j| v.force_and_gap(j, &s.q, &s.qd)));
+    let (layer_force, gap) = void.unwrap_or((k * (s.q[z] - below) + damping * (s.qd[z] - below_t), 0.0));
     SleeperResponse {
         z: s.q[z],
         z_t: s.qd[z],
         railseat_force: c.pad_k * (s.q[w] - s.q[z]) + c.pad_c * (s.qd[w] - s.qd[z]),
-        ballast_z: layout.ballast_dof(i).map_or(0.0, |b| s.q[b]),
+        ballast_z: below,
+        layer_force,
+        gap,
     }
 }
 

@@ -268,6 +268,8 @@ pub fn real_output(sim: &Simulation, o: RealOutput) -> f64 {
         RealOutput::SleeperZ(i) => sim.probe_sleeper(i).z,
         RealOutput::RailseatF(i) => sim.probe_sleeper(i).railseat_force,
         RealOutput::BallastZ(i) => sim.probe_sleeper(i).ballast_z,
+        RealOutput::SleeperF(i) => sim.probe_sleeper(i).layer_force,
+        RealOutput::SleeperGap(i) => sim.probe_sleeper(i).gap,
     }
 }
 
