@@ -250,6 +250,11 @@ impl Route {
         Ok(Some(Self::from_table(table)))
     }
 
+    /// The route of a parsed table (for the parser's fuzz target; [`Route::build`] is the way in).
+    pub fn from_parsed(table: RouteTable) -> Self {
+        Self::from_table(table)
+    }
+
     fn from_table(table: RouteTable) -> Self {
         let t = &*table.0;
         let width = t.columns.len();
