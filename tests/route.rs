@@ -495,3 +495,20 @@ fn the_sleeper_outputs_read_the_routes_data_there() {
     );
     std::fs::remove_file(path).unwrap();
 }
+
+/// A soft stretch is run, not refused as diverged: the divergence bounds scale with the softest
+/// support along the route (here pads of 1e5 N/m, the least accepted, over the whole section: a
+/// static deflection far beyond the parameters' bound).
+#[test]
+fn a_soft_route_runs_within_its_bounds() {
+    let path = route_file("soft", "x,pad.k\n0,1e5\n");
+    let mut c = case(Support::TwoLayer);
+    c.track.route = path.to_string_lossy().into_owned();
+    let mut sim = new_sim(&c);
+    for _ in 0..300 {
+        sim.step(1e-4).unwrap();
+    }
+    let stiff = new_sim(&case(Support::TwoLayer));
+    assert!(sim.track_point(32.5).w > 100.0 * stiff.track_point(32.5).w);
+    std::fs::remove_file(path).unwrap();
+}

@@ -181,7 +181,14 @@ impl System {
             }
         };
         let largest_gap = route.as_ref().map_or(0.0, Route::largest_gap);
-        let bounds = PhysicalBounds::new(config, train.axle_load, irregularity.largest(), largest_gap);
+        // The bounds of the softest track along the route (the parameters' without one).
+        let softest = Config {
+            track: route
+                .as_ref()
+                .map_or_else(|| config.track.clone(), |r| r.softest(&config.track)),
+            ..config.clone()
+        };
+        let bounds = PhysicalBounds::new(&softest, train.axle_load, irregularity.largest(), largest_gap);
         // The track at the start: the section, or the window with the train centred in it.
         let start_origin = window.as_ref().map_or(0.0, |w| w.origin(w.centred(config.x0)));
         // Every voided layer open at first: the start finds which bear (model.md 2d).

@@ -324,6 +324,33 @@ impl Route {
         std::array::from_fn(|f| self.value(Field::ALL[f], x, parameters[f]))
     }
 
+    /// The track's data at the softest place along the route: the parameters, or the route's
+    /// values at the row whose foundation a slow load feels softest ([`TrackConfig::equivalent_k`]).
+    /// The divergence bounds scale with it, so that a soft stretch the FMU accepts also runs.
+    pub fn softest(&self, cfg: &TrackConfig) -> TrackConfig {
+        let at = |x: f64| {
+            let (k, c) = self.foundation((cfg.k, cfg.c), x);
+            TrackConfig {
+                k,
+                c,
+                sleepers: self.sleeper(&cfg.sleepers, x),
+                ..cfg.clone()
+            }
+        };
+        self.table
+            .0
+            .x
+            .iter()
+            .map(|&x| at(x))
+            .fold(cfg.clone(), |softest, here| {
+                if here.equivalent_k() < softest.equivalent_k() {
+                    here
+                } else {
+                    softest
+                }
+            })
+    }
+
     /// The gap under the sleeper at x, m (0 where no row gives one).
     pub fn gap(&self, x: f64) -> f64 {
         self.value(Field::Gap, x, 0.0)
