@@ -67,8 +67,8 @@ fn parameter_start_values_equal_the_defaults_the_binary_uses() {
     // 47 + track.support and its 14 data (model.md 2b) + track.extent, track.window.margin,
     // rail.psd.length (model.md 2c) + wheel.flat.kind (model.md 4b, issue 16) + track.rail,
     // track.rail.kGA, track.rail.rhoI (model.md 2f) + vehicle.body.bending.f and .zeta
-    // (model.md 3, issue 25).
-    assert_eq!(checked, 71, "every parameter of interface.md and model.md section 3");
+    // (model.md 3, issue 25) + track.route (2e).
+    assert_eq!(checked, 72, "every parameter of interface.md and model.md section 3");
 }
 
 #[test]
@@ -234,9 +234,9 @@ fn outputs_are_listed_in_model_structure_and_calculated() {
         .filter(|&i| attribute(elements[i - 1], "causality") == Some("output"))
         .collect();
     // 3 probes x 3 + 16 vehicles x (9 body: 6 + front.a, rear.a, bending.z + 2 x 7 bogie + 4 x 8
-    // wheelset) + 3 train outputs + 3 probes x 3 sleeper outputs (sleeper.z, railseat.F,
-    // ballast.z) + track.window.x0 + solver.dt_used.
-    assert_eq!(outputs.len(), 9 + 16 * 55 + 3 + 9 + 1 + 1);
+    // wheelset) + 3 train outputs + 3 probes x 5 sleeper outputs (sleeper.z, railseat.F,
+    // ballast.z, sleeper.F, sleeper.gap) + track.window.x0 + solver.dt_used.
+    assert_eq!(outputs.len(), 9 + 16 * 55 + 3 + 15 + 1 + 1);
     let structure = &MODEL_DESCRIPTION_XML[MODEL_DESCRIPTION_XML.find("<ModelStructure>").unwrap()..];
     let unknowns: Vec<usize> = structure
         .split("<Unknown index=\"")

@@ -1,5 +1,8 @@
 //! What a validated [`Config`] builds once and never changes while the simulation runs: the
-//! track and its matrices, the train's layout, the vehicle matrices and the contact law.
+//! track and its matrices, the train's layout, the vehicle matrices and the contact law. One
+//! exception: the endless track's window over a route ([`super::track::Route`]) has the matrices
+//! of the stretch under it, which the simulation reassembles when a shift changes that stretch
+//! (model.md 2e).
 
 use super::config::{Config, VehicleConfig};
 use super::contact::ContactLaw;
@@ -7,9 +10,9 @@ use super::irregularity::{Irregularity, ProfilePoints};
 use super::limits::{MAX_ACTUATOR_FORCE, MAX_ELEMENTS};
 use super::refinement::Refinement;
 use super::track::window::Window;
-use super::track::{Shape, Track, TrackExtent, TrackMatrices};
+use super::track::{Route, RouteTable, Shape, Track, TrackExtent, TrackMatrices, Voids};
 use super::train::Train;
-use super::validation::ConfigError;
+use super::validation::{reject, ConfigError};
 use super::vehicle::{self, VehicleMatrices};
 
 #[derive(Clone, Debug)]
@@ -25,6 +28,11 @@ pub struct System {
     pub vehicle: VehicleMatrices,
     /// r(x) along the route and the wheel flat.
     pub irregularity: Irregularity,
+    /// The support along the route (`track.route`), None without one.
+    pub route: Option<Route>,
+    /// The voided sleepers of the computed track (None without any), and which of them the
+    /// matrices hold as bearing.
+    pub voids: Option<(Voids, Vec<bool>)>,
     pub bounds: PhysicalBounds,
     /// The bounds DOF by DOF, for the check after every step.
     pub dof_bounds: DofBounds,
@@ -82,7 +90,8 @@ pub struct PhysicalBounds {
 }
 
 impl PhysicalBounds {
-    fn new(config: &Config, axle_load: f64, largest_r: f64) -> Self {
+    /// A voided sleeper may sink by its gap before it bears: `largest_gap` adds to the scale.
+    fn new(config: &Config, axle_load: f64, largest_r: f64, largest_gap: f64) -> Self {
         let t = &config.track;
         let train_load = if config.vehicles > 0 { axle_load } else { 0.0 };
         let load = config
@@ -91,7 +100,7 @@ impl PhysicalBounds {
             .fold(train_load, |m, &(_, f)| m.max(f.abs()));
         let static_deflection = t.point_load_deflection(load);
         let scale = if static_deflection > 0.0 {
-            static_deflection
+            static_deflection + largest_gap
         } else {
             f64::INFINITY
         };
@@ -130,16 +139,30 @@ impl System {
     /// The system of `config`, its measured profile read from the file it names.
     pub fn new(config: &Config) -> Result<Self, ConfigError> {
         config.validate()?;
-        Self::with(config, Irregularity::new(&config.rail)?)
+        let route = Route::build(&config.track.route, config.track.support, None)?;
+        Self::with(config, Irregularity::new(&config.rail)?, route)
     }
 
-    /// The system of `config` with the measured profile's points of an FMU state (no file read).
-    pub fn from_state(config: &Config, points: Option<&ProfilePoints>) -> Result<Self, ConfigError> {
+    /// The system of `config` with the measured profile's points and the route's rows of an FMU
+    /// state (no file read).
+    pub fn from_state(
+        config: &Config,
+        points: Option<&ProfilePoints>,
+        route: Option<&RouteTable>,
+    ) -> Result<Self, ConfigError> {
         config.validate()?;
-        Self::with(config, Irregularity::from_state(&config.rail, points)?)
+        if !config.track.route.is_empty() && route.is_none() {
+            return Err(reject(
+                "track.route",
+                format!("\"{}\"", config.track.route),
+                "no file: the state holds no route's rows for it",
+            ));
+        }
+        let route = Route::build(&config.track.route, config.track.support, route)?;
+        Self::with(config, Irregularity::from_state(&config.rail, points)?, route)
     }
 
-    fn with(config: &Config, irregularity: Irregularity) -> Result<Self, ConfigError> {
+    fn with(config: &Config, irregularity: Irregularity, route: Option<Route>) -> Result<Self, ConfigError> {
         let train = Train::new(config.vehicles, &config.vehicle, config.axle_load());
         let (track, window) = match config.track.extent {
             TrackExtent::Section => (Track::new(&config.track), None),
@@ -161,7 +184,25 @@ impl System {
             .refinement()
             .counting("rail.profile", irregularity.profile_wavelength());
         config.check_resolution(&refinement)?;
-        let bounds = PhysicalBounds::new(config, train.axle_load, irregularity.largest());
+        let largest_gap = route.as_ref().map_or(0.0, Route::largest_gap);
+        // The bounds of the softest track along the route (the parameters' without one).
+        let softest = Config {
+            track: route
+                .as_ref()
+                .map_or_else(|| config.track.clone(), |r| r.softest(&config.track)),
+            ..config.clone()
+        };
+        let bounds = PhysicalBounds::new(&softest, train.axle_load, irregularity.largest(), largest_gap);
+        // The track at the start: the section, or the window with the train centred in it.
+        let start_origin = window.as_ref().map_or(0.0, |w| w.origin(w.centred(config.x0)));
+        // Every voided layer open at first: the start finds which bear (model.md 2d).
+        let voids = route
+            .as_ref()
+            .and_then(|r| Voids::new(&track, &config.track, r, start_origin))
+            .map(|v| {
+                let n = v.voids.len();
+                (v, vec![false; n])
+            });
         Ok(Self {
             window,
             dof_bounds: DofBounds::new(&bounds, &track, config),
@@ -169,7 +210,15 @@ impl System {
             refinement,
             config: config.clone(),
             law: config.contact_law()?,
-            matrices: TrackMatrices::new(&track, &config.track),
+            matrices: TrackMatrices::new(
+                &track,
+                &config.track,
+                route.as_ref(),
+                start_origin,
+                voids.as_ref().map(|(v, b)| (v, &b[..])),
+            ),
+            voids,
+            route,
             track,
             train,
             vehicle: vehicle::matrices(&config.vehicle),
@@ -185,6 +234,7 @@ impl System {
             .moving_forces
             .iter()
             .filter_map(move |&(d, f)| self.track.shape_at(x_front - d - origin).map(|s| (s, f)))
+            .chain(self.matrices.preload.iter().copied())
     }
 
     /// Route position of the computed track's rear end for a window `start` periods along the

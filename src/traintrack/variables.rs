@@ -81,6 +81,7 @@ pub fn real_parameter(c: &mut Config, p: RealParameter) -> &mut f64 {
 pub fn string_parameter(c: &mut Config, p: StringParameter) -> &mut String {
     match p {
         StringParameter::RailProfile => &mut c.rail.profile,
+        StringParameter::TrackRoute => &mut c.track.route,
     }
 }
 
@@ -284,6 +285,8 @@ pub fn real_output(sim: &Simulation, o: RealOutput) -> f64 {
         RealOutput::SleeperZ(i) => sim.probe_sleeper(i).z,
         RealOutput::RailseatF(i) => sim.probe_sleeper(i).railseat_force,
         RealOutput::BallastZ(i) => sim.probe_sleeper(i).ballast_z,
+        RealOutput::SleeperF(i) => sim.probe_sleeper(i).layer_force,
+        RealOutput::SleeperGap(i) => sim.probe_sleeper(i).gap,
     }
 }
 

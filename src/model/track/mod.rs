@@ -17,13 +17,17 @@ use super::numerics::newmark::Newmark;
 use serde::{Deserialize, Serialize};
 
 pub mod beam;
+pub mod route;
 pub mod supports;
 pub mod timoshenko;
+pub mod voids;
 pub mod window;
 
 use beam::{element_bending, element_mass};
 pub use beam::{Rail, RailElement, Shape};
+pub use route::{Route, RouteTable};
 pub use supports::{Layout, SleeperConfig, Support};
+pub use voids::Voids;
 
 /// Boundary conditions at x = 0 and x = L (`track.ends`; its codes and `Default`, the start, are
 /// the seam's).
@@ -82,6 +86,9 @@ pub struct TrackConfig {
     /// Timoshenko rail: rotary inertia rhoI per length, kg m (`track.rail.rhoI`).
     #[serde(default = "default_rail_rotary_inertia")]
     pub rail_rotary_inertia: f64,
+    /// Path of the CSV file of the support along the route (`track.route`, "" = none; model.md 2e).
+    #[serde(default)]
+    pub route: String,
 }
 
 fn default_rail_shear() -> f64 {
@@ -166,6 +173,7 @@ impl Default for TrackConfig {
             rail: Rail::default(),
             rail_shear: defaults::RAIL_SHEAR,
             rail_rotary_inertia: defaults::RAIL_ROTARY_INERTIA,
+            route: defaults::TRACK_ROUTE.to_string(),
         }
     }
 }
@@ -233,13 +241,7 @@ impl Track {
             free[last + 1] = false;
         }
         let element = cfg.rail_element(h);
-        let (me, ke, re) = match element {
-            RailElement::EulerBernoulli => (element_mass(h), element_bending(h), None),
-            RailElement::Timoshenko { phi } => {
-                let t = timoshenko::element(h, phi);
-                (t.mass, t.stiffness, Some(t.rotary))
-            }
-        };
+        let (me, ke, re) = element_matrices(element, h);
         let band = || SymBand::with_half_band(ndof, layout.half_band());
         let (mut mass, mut bending) = (band(), band());
         let mut rotary = re.map(|_| band());
@@ -346,31 +348,72 @@ pub struct TrackMatrices {
     pub stiffness: SymBand,
     /// C and K's rows that repeat with the track's period, for the load of every step.
     load: PeriodicPair,
+    /// Constant forces on the track: k g on each bearing voided layer (its offset, model.md 2e).
+    pub preload: Vec<(Shape, f64)>,
+    /// Route position of the assembled track's rear end, m.
+    pub origin: f64,
 }
 
 impl TrackMatrices {
-    pub fn new(track: &Track, cfg: &TrackConfig) -> Self {
+    /// The matrices of `track` with the data `cfg` and, where it differs from them, the `route`'s
+    /// (the computed track's rear end at route position `origin`); a voided layer only where
+    /// `voids` says it bears.
+    pub fn new(
+        track: &Track,
+        cfg: &TrackConfig,
+        route: Option<&Route>,
+        origin: f64,
+        voids: Option<(&Voids, &[bool])>,
+    ) -> Self {
         let rail_inertia = || match &track.rotary {
             None => track.mass.scaled(cfg.mass),
             Some(rotary) => SymBand::combine(cfg.mass, &track.mass, cfg.rail_rotary_inertia, rotary),
         };
         let (inertia, damping, stiffness) = match track.layout.support {
-            Support::Continuous => (
-                rail_inertia(),
-                SymBand::combine(cfg.c, &track.mass, cfg.mu * cfg.ei, &track.bending),
-                SymBand::combine(cfg.k, &track.mass, cfg.ei, &track.bending),
-            ),
+            Support::Continuous => {
+                let mut m = (
+                    rail_inertia(),
+                    SymBand::combine(cfg.c, &track.mass, cfg.mu * cfg.ei, &track.bending),
+                    SymBand::combine(cfg.k, &track.mass, cfg.ei, &track.bending),
+                );
+                if let Some(route) = route {
+                    add_foundation_changes(track, (cfg.k, cfg.c), route, origin, &mut m.1, &mut m.2);
+                }
+                m
+            }
             Support::TwoLayer | Support::ThreeLayer => {
                 let mut m = (
                     rail_inertia(),
                     track.bending.scaled(cfg.mu * cfg.ei),
                     track.bending.scaled(cfg.ei),
                 );
-                supports::add_layers(&track.layout, &cfg.sleepers, &mut m.0, &mut m.1, &mut m.2);
+                let sleeper = |i: usize| {
+                    let mut local = match route {
+                        None => cfg.sleepers.clone(),
+                        Some(route) => route.sleeper(&cfg.sleepers, origin + track.sleeper_x(i)),
+                    };
+                    let open = voids.and_then(|(v, bearing)| v.of_sleeper(i).map(|j| !bearing[j]));
+                    if open == Some(true) {
+                        (local.substructure_k, local.substructure_c) = (0.0, 0.0);
+                        (local.ballast_k, local.ballast_c) = (0.0, 0.0);
+                    }
+                    local
+                };
+                supports::add_layers(&track.layout, sleeper, &mut m.0, &mut m.1, &mut m.2);
                 m
             }
         };
+        let preload = voids.map_or_else(Vec::new, |(v, bearing)| {
+            v.voids
+                .iter()
+                .zip(bearing)
+                .filter(|(_, &bears)| bears)
+                .map(|(void, _)| (void.layer, void.k * void.gap))
+                .collect()
+        });
         Self {
+            preload,
+            origin,
             load: PeriodicPair::new(&damping, &stiffness, track.dofs_per_period()),
             inertia,
             damping,
@@ -404,6 +447,54 @@ impl TrackMatrices {
     /// Kinetic plus elastic (beam and foundation) energy of the track state.
     pub fn energy(&self, q: &[f64], qd: &[f64]) -> f64 {
         0.5 * self.inertia.quadratic_form(qd) + 0.5 * self.stiffness.quadratic_form(q)
+    }
+}
+
+/// The continuous foundation's changes along the route: (k_e - k) M_e and (c_e - c) M_e on each
+/// element whose midpoint's data differ from the parameters (k, c), so that where they do not the
+/// matrices stay the uniform track's bit for bit.
+/// A 4 x 4 element matrix (w and its rotation at both nodes).
+type Element4 = [[f64; 4]; 4];
+
+/// The rail element's translational mass (per unit mass per length), bending stiffness (per unit
+/// EI) and, for a Timoshenko rail, rotary inertia (per unit rhoI) matrices.
+fn element_matrices(element: RailElement, h: f64) -> (Element4, Element4, Option<Element4>) {
+    match element {
+        RailElement::EulerBernoulli => (element_mass(h), element_bending(h), None),
+        RailElement::Timoshenko { phi } => {
+            let t = timoshenko::element(h, phi);
+            (t.mass, t.stiffness, Some(t.rotary))
+        }
+    }
+}
+
+fn add_foundation_changes(
+    track: &Track,
+    (k, c): (f64, f64),
+    route: &Route,
+    origin: f64,
+    damping: &mut SymBand,
+    stiffness: &mut SymBand,
+) {
+    let h = track.element_length;
+    // The foundation's kernel is the rail element's translational mass matrix (per unit mass).
+    let (me, _, _) = element_matrices(track.element, h);
+    for e in 0..track.elements {
+        let (ke, ce) = route.foundation((k, c), origin + (e as f64 + 0.5) * h);
+        if (ke, ce) == (k, c) {
+            continue;
+        }
+        let (left, right) = (track.layout.node_dof(e), track.layout.node_dof(e + 1));
+        let dof = |a: usize| if a < 2 { left + a } else { right + a - 2 };
+        for (a, row) in me.iter().enumerate() {
+            for (b, &m) in row.iter().enumerate().skip(a) {
+                let (i, j) = (dof(a), dof(b));
+                if track.free[i] && track.free[j] {
+                    stiffness.add(i, j, (ke - k) * m);
+                    damping.add(i, j, (ce - c) * m);
+                }
+            }
+        }
     }
 }
 
