@@ -101,15 +101,7 @@ impl FastStepper {
         max_inverse_bytes: usize,
         band: Band,
     ) -> Result<Self, SetupError> {
-        let (factor, width, bytes) = factor_and_band(sys, &nm, settings)?;
-        if bytes > max_inverse_bytes {
-            return Err(SetupError::InverseTooLarge {
-                width,
-                dofs: factor.dim(),
-                bytes,
-                limit: max_inverse_bytes,
-            });
-        }
+        let (factor, width) = factor_within(sys, &nm, settings, max_inverse_bytes)?;
         let inverse = match band {
             Band::Whole => factor.inverse_band(width),
             Band::OnDemand => factor.inverse_on_demand(width),
@@ -164,15 +156,7 @@ impl FastStepper {
         settings: &SolverSettings,
         max_inverse_bytes: usize,
     ) -> Result<(), SetupError> {
-        let (factor, width, bytes) = factor_and_band(sys, &nm, settings)?;
-        if bytes > max_inverse_bytes {
-            return Err(SetupError::InverseTooLarge {
-                width,
-                dofs: factor.dim(),
-                bytes,
-                limit: max_inverse_bytes,
-            });
-        }
+        let (factor, width) = factor_within(sys, &nm, settings, max_inverse_bytes)?;
         self.coupling = sys
             .law
             .coupling(&sys.vehicle, &nm, sys.train.vehicles)
@@ -509,6 +493,26 @@ impl FastStepper {
 
 /// The track's step matrix factored, the width of the band of its inverse that the step needs,
 /// and the bytes that band takes (computed before it is allocated).
+/// The factor and the inverse's width for a step of nm.h, refused if the band of A⁻¹ would take
+/// more than `max_inverse_bytes`.
+fn factor_within(
+    sys: &System,
+    nm: &Newmark,
+    settings: &SolverSettings,
+    max_inverse_bytes: usize,
+) -> Result<(BandLdlt, usize), SetupError> {
+    let (factor, width, bytes) = factor_and_band(sys, nm, settings)?;
+    if bytes > max_inverse_bytes {
+        return Err(SetupError::InverseTooLarge {
+            width,
+            dofs: factor.dim(),
+            bytes,
+            limit: max_inverse_bytes,
+        });
+    }
+    Ok((factor, width))
+}
+
 fn factor_and_band(
     sys: &System,
     nm: &Newmark,
