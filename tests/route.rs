@@ -13,6 +13,7 @@ mod common;
 
 use common::sim::*;
 use std::path::PathBuf;
+use traintrack::model::track::Rail;
 use traintrack::model::{Config, Simulation, Support, TrackConfig};
 
 const SUPPORTS: [Support; 3] = [Support::Continuous, Support::TwoLayer, Support::ThreeLayer];
@@ -179,6 +180,29 @@ fn a_route_changing_every_field_everywhere_is_the_uniform_track_with_its_values(
         );
         std::fs::remove_file(path).unwrap();
     }
+}
+
+/// The same on a Timoshenko rail (model.md 2f): the route's changes to the continuous foundation
+/// are assembled with that rail element's own kernel, so they equal the uniform track's to
+/// round-off (a Hermite kernel under the Timoshenko element misses by 2.6e-3 of P).
+#[test]
+fn a_route_changing_the_foundation_everywhere_on_a_timoshenko_rail_is_the_uniform_track_with_its_values() {
+    let mut plain = case(Support::Continuous);
+    plain.track.rail = Rail::Timoshenko;
+    let scale = |p: f64| 1.7 * p + 1.0;
+    let (header, row) = columns(&plain, scale);
+    let path = route_file("everywhere-timoshenko", &format!("x,{header}\n0,{row}\n"));
+    let mut routed = plain.clone();
+    routed.track.route = path.to_string_lossy().into_owned();
+    let mut local = plain.clone();
+    (local.track.k, local.track.c) = (scale(local.track.k), scale(local.track.c));
+    let (a, b) = (run_steps(new_sim(&local), 1500), run_steps(new_sim(&routed), 1500));
+    let (pa, pb) = (a.wheelset(0, 0).p, b.wheelset(0, 0).p);
+    let (wa, wb) = (a.probe(1).w, b.probe(1).w);
+    let (dp, dw) = ((pa - pb).abs() / pa.abs(), (wa - wb).abs() / wa.abs());
+    common::report_value("route everywhere, Timoshenko rail", "P and w rel diff", dp.max(dw));
+    assert!(dp < 1e-12 && dw < 1e-12, "P {pa} vs {pb}, w {wa} vs {wb}");
+    std::fs::remove_file(path).unwrap();
 }
 
 /// A section of 140 m, stiffer from x = 70 m (every stiffness x 3, every damping x 2): a train
