@@ -705,7 +705,7 @@ fn bad_discrete_support_data_are_refused_with_the_field_and_valid_values() {
     check3(&|c| c.track.sleepers.subgrade_k = -1.0, "track.subgrade.k");
     check3(&|c| c.track.sleepers.shear_k = -1.0, "track.ballast.shear.k");
     check3(&|c| c.track.sleepers.shear_c = -1.0, "track.ballast.shear.c");
-    // Support 1 needs no whole number of bays; the discrete supports ignore k and c.
+    // Support 1 needs no whole number of bays.
     let mut c = Config::default();
     c.track.length = 100.3;
     c.track.sleepers.elements_per_bay = 4000;
@@ -716,7 +716,25 @@ fn bad_discrete_support_data_are_refused_with_the_field_and_valid_values() {
         "track.pad.k",
         "bad data are refused everywhere"
     );
-    let mut c = on(Support::TwoLayer, Config::default());
-    c.track.k = 0.0;
-    Simulation::new(&c).expect("the discrete supports have no Winkler layer");
+    // The discrete supports have no Winkler layer, but its data are checked there too, as the
+    // sleepers' are on support 1: an out-of-range value is refused naming its range, one within
+    // it (the smallest) runs.
+    for support in SUPPORTS {
+        let refused = |edit: fn(&mut Config), field: &str, says: &str| {
+            let mut c = on(support, Config::default());
+            edit(&mut c);
+            let e = Simulation::new(&c)
+                .err()
+                .unwrap_or_else(|| panic!("{support:?}: a bad {field} accepted"));
+            assert!(e.field == field && e.to_string().contains(says), "{support:?}: {e}");
+        };
+        let (k_range, c_range) = ("within [1e-6, 1000000000000]", "0 or a finite number within [1e-6, ");
+        refused(|c| c.track.k = 0.0, "track.k", k_range);
+        refused(|c| c.track.k = 1e13, "track.k", k_range);
+        refused(|c| c.track.c = -1.0, "track.c", c_range);
+        refused(|c| c.track.c = 5e-324, "track.c", c_range);
+        let mut c = on(support, Config::default());
+        (c.track.k, c.track.c) = (1e-6, 0.0);
+        Simulation::new(&c).unwrap_or_else(|e| panic!("{support:?}: {e}"));
+    }
 }

@@ -167,14 +167,10 @@ impl Config {
         }
         in_range("track.EI", t.ei)?;
         in_range("track.m", t.mass)?;
-        match t.support {
-            // The discrete supports have no Winkler layer: k and c are unused there.
-            Support::Continuous => {
-                in_range("track.k", t.k)?;
-                in_range("track.c", t.c)?;
-            }
-            Support::TwoLayer | Support::ThreeLayer => {}
-        }
+        // Checked whatever the support, as every other parameter is: the discrete supports have
+        // no Winkler layer and do not use k and c, but a value out of range is still a mistake.
+        in_range("track.k", t.k)?;
+        in_range("track.c", t.c)?;
         in_range("track.mu", t.mu)?;
         // Checked whatever the rail, as the sleepers' data are whatever the support.
         in_range("track.rail.kGA", t.rail_shear)?;

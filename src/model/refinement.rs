@@ -173,4 +173,40 @@ mod tests {
         assert_eq!(r.pieces(0.3e-4, 0), 1);
         assert_eq!(r.pieces(1.25e-5, 3), 1);
     }
+
+    /// The memory reservation covers every step the solver takes (`SolverSettings::shortest_step`):
+    /// the finest step in use, dt / 2^20 (below the 1e-6 dt it once covered), the shortened last
+    /// steps a call's plan leaves and their pieces, each retried as substeps.
+    #[test]
+    fn the_memory_reservation_covers_the_finest_step_in_use_and_its_pieces() {
+        use crate::model::settings::SolverSettings;
+        let s = SolverSettings::default();
+        let r = Refinement::new(
+            s.dt,
+            &RailConfig {
+                flat_length: 0.02,
+                ..RailConfig::default()
+            },
+            0.8,
+            s.max_refinement,
+        );
+        let finest = r.step(r.max);
+        let mut shortest = finest;
+        for m in 1..=1000 {
+            let rest = s.plan(s.dt * (1.0 + m as f64 * s.step_resolution)).rest;
+            assert!(rest > 0.0, "{m}");
+            shortest = shortest.min(rest / r.pieces(rest, r.max) as f64);
+        }
+        assert!(
+            shortest < 0.6 * finest,
+            "a piece of 1025 dt / 2^20 cut in 2^11: {shortest:e}"
+        );
+        let retried = shortest / f64::from(s.retry_substeps);
+        let reserved = s.dt * s.shortest_step();
+        assert!(
+            reserved <= retried,
+            "reserved down to {reserved:e} s, a step of {retried:e} s taken"
+        );
+        assert!(reserved >= 0.5 * retried, "and not far below it: {reserved:e} s");
+    }
 }

@@ -62,11 +62,6 @@ pub struct SolverSettings {
     /// A step whose contact iteration does not converge is retried from its start as this many
     /// substeps of h / retry_substeps. Default 4.
     pub retry_substeps: u32,
-    /// The shortest step, as a fraction of dt, whose stepper the memory reservation at set-up
-    /// covers: the band of A⁻¹ narrows from dt down to some shorter step and widens again
-    /// towards the mass matrix's own decay as h -> 0, so no step shorter than dt needs more than
-    /// the wider of the bands at dt and at this fraction of it. Default 1e-6.
-    pub shortest_step: f64,
     /// Rail deflections beyond this many static point-load deflections of the track's support are
     /// refused as a diverged step (rail slopes beyond it times β). Default 100 (a steady load of
     /// 100 axle loads).
@@ -105,7 +100,6 @@ impl Default for SolverSettings {
             contact_iterations: 30,
             contact_tolerance: 1e-12,
             retry_substeps: 4,
-            shortest_step: 1e-6,
             displacement_bound: 100.0,
             travel_bound: 10.0,
             force_bound: 1e4,
@@ -141,7 +135,6 @@ impl SolverSettings {
         positive("solver.contact_tolerance", self.contact_tolerance)?;
         positive("solver.max_work_per_call", self.max_work_per_call)?;
         positive("solver.flush_below", self.flush_below)?;
-        positive("solver.shortest_step", self.shortest_step)?;
         positive("solver.displacement_bound", self.displacement_bound)?;
         positive("solver.travel_bound", self.travel_bound)?;
         positive("solver.force_bound", self.force_bound)?;
@@ -167,6 +160,16 @@ impl SolverSettings {
             }
         }
         Ok(())
+    }
+
+    /// The shortest internal step any stepper takes, as a fraction of dt (the memory reservation
+    /// covers steps down to it): the finest step in use, dt / 2^max_refinement (model.md 5), or a
+    /// piece of a shortened last step cut to fit it (more than half of it), or a shortened last
+    /// step itself (at least step_resolution of dt); any of them retried as retry_substeps
+    /// substeps.
+    pub fn shortest_step(&self) -> f64 {
+        let finest_piece = 0.5f64.powi(self.max_refinement as i32 + 1);
+        finest_piece.min(self.step_resolution) / f64::from(self.retry_substeps)
     }
 
     /// Splits h > 0 into whole internal steps and a shortened last one, the rest rounded to

@@ -107,7 +107,7 @@ impl Steppers {
     /// memory for the other steps is reserved up front, so that no later step can fail for
     /// it: the band of A⁻¹ narrows from dt down to some shorter step and widens again towards the
     /// mass matrix's own decay as h -> 0, so no step shorter than dt needs more than the wider of
-    /// the bands at dt and at dt * `shortest_step` (SolverSettings).
+    /// the bands at dt and at the shortest step the solver takes (`SolverSettings::shortest_step`).
     pub fn new(sys: &System) -> Result<Self, SetupError> {
         let settings = &sys.config.solver;
         let mut cache = Vec::with_capacity(settings.stepper_cache);
@@ -188,7 +188,7 @@ impl Steppers {
 /// to resolve, model.md 5), the dt stepper may be evicted too, so every slot gets the widest.
 fn reserve_memory(sys: &System, settings: &SolverSettings) -> Result<(), SetupError> {
     let at_dt = fast::inverse_bytes(sys, &Newmark::new(settings.dt), settings)?;
-    let shortest = fast::inverse_bytes(sys, &Newmark::new(settings.dt * settings.shortest_step), settings)?;
+    let shortest = fast::inverse_bytes(sys, &Newmark::new(settings.dt * settings.shortest_step()), settings)?;
     let widest = at_dt.max(shortest);
     let first = if sys.refinement.shortest.is_some() {
         widest
