@@ -57,7 +57,7 @@ lint-python: $(VENV)/.installed
 fmu-test: fmu $(VENV)/.installed
 	@$(HEARTBEAT) "make test: pytest fmu-tests" -- $(PYTHON) -m pytest -q fmu-tests
 
-# The four studies, then their results into docs/ (docs/results.md, the reports, docs/figures/).
+# The five studies, then their results into docs/ (docs/results.md, the reports, docs/figures/).
 # Every stage says what it does and prints a line at least every 10 s: the studies' own progress
 # lines, and tools/heartbeat.py around each study for what they cannot time (imports, a Dask
 # cluster's start); the total time at the end.
@@ -67,21 +67,24 @@ run:
 	@start=$$(date +%s); set -e; \
 	$(MAKE) --no-print-directory fmu $(VENV)/.installed; \
 	stage() { echo "[make run] $$1 (at $$(( $$(date +%s) - start )) s)"; }; \
-	stage "1/5 the paper study: simulations, figures 4-10, out/report.md"; \
-	$(HEARTBEAT) "make run 1/5" -- $(PYTHON) -m study.paper.run --fmu $(FMU) --out out; \
-	stage "2/5 the lift-off study: grid, bisection, figure runs, out/liftoff.md"; \
-	$(HEARTBEAT) "make run 2/5" -- $(PYTHON) -m study.liftoff.run --fmu $(FMU) --out out; \
-	stage "3/5 the track as built: continuous, two- and three-layer and BR track, lift-off amplification (2 worker processes), out/track_as_built.md, out/amplification.md"; \
-	$(HEARTBEAT) "make run 3/5" -- $(PYTHON) -m study.track_as_built.run --fmu $(FMU) --out out; \
-	$(HEARTBEAT) "make run 3/5" -- $(PYTHON) -m study.liftoff.amplification --fmu $(FMU) --out out; \
-	stage "4/5 a ride over a line: 15 closed-loop runs of 5 km (3 seeds x passive and two skyhook c_sky, and seed 1 with a bending body at 8, 10, 12 Hz passive and skyhook) in 2 processes, out/ride.md"; \
-	$(HEARTBEAT) "make run 4/5" -- $(PYTHON) -m study.ride.run --fmu $(FMU) --skyhook $(SKYHOOK_FMU) --out out; \
-	stage "5/5 publishing into docs/results.md, docs/study-report.md, docs/liftoff-report.md, docs/track-as-built-report.md, docs/liftoff-amplification-report.md, docs/figures/"; \
+	stage "1/6 the paper study: simulations, figures 4-10, out/report.md"; \
+	$(HEARTBEAT) "make run 1/6" -- $(PYTHON) -m study.paper.run --fmu $(FMU) --out out; \
+	stage "2/6 the lift-off study: grid, bisection, figure runs, out/liftoff.md"; \
+	$(HEARTBEAT) "make run 2/6" -- $(PYTHON) -m study.liftoff.run --fmu $(FMU) --out out; \
+	stage "3/6 the track as built: continuous, two- and three-layer and BR track, lift-off amplification (2 worker processes), out/track_as_built.md, out/amplification.md"; \
+	$(HEARTBEAT) "make run 3/6" -- $(PYTHON) -m study.track_as_built.run --fmu $(FMU) --out out; \
+	$(HEARTBEAT) "make run 3/6" -- $(PYTHON) -m study.liftoff.amplification --fmu $(FMU) --out out; \
+	stage "4/6 a ride over a line: 15 closed-loop runs of 5 km (3 seeds x passive and two skyhook c_sky, and seed 1 with a bending body at 8, 10, 12 Hz passive and skyhook) in 2 processes, out/ride.md"; \
+	$(HEARTBEAT) "make run 4/6" -- $(PYTHON) -m study.ride.run --fmu $(FMU) --skyhook $(SKYHOOK_FMU) --out out; \
+	stage "5/6 where the track changes: hanging sleepers (1-3 voided, 0.5-2 mm) and transition zones (x4, x10, ramps 0-20 m, both directions) on supports 2 and 3, 564 runs of one vehicle on the endless track (2 worker processes), out/track_changes.md"; \
+	$(HEARTBEAT) "make run 5/6" -- $(PYTHON) -m study.track_changes.run --fmu $(FMU) --out out; \
+	stage "6/6 publishing into docs/results.md, docs/study-report.md, docs/liftoff-report.md, docs/track-as-built-report.md, docs/liftoff-amplification-report.md, docs/track-changes-report.md, docs/figures/"; \
 	$(PYTHON) -m tools.publish findings --out out; \
 	$(PYTHON) -m tools.publish liftoff --out out; \
 	$(PYTHON) -m tools.publish asbuilt --out out; \
 	$(PYTHON) -m tools.publish daf --out out; \
 	$(PYTHON) -m tools.publish ride --out out; \
+	$(PYTHON) -m tools.publish changes --out out; \
 	echo "[make run] done: total $$(( $$(date +%s) - start )) s (build and venv included)"
 
 # The mesh x dt convergence tables of the published impact numbers (issue 16): docs/convergence.md

@@ -15,6 +15,9 @@ that make them (the README links to both and carries no generated block).
   python -m tools.publish daf --out DIR        the lift-off amplification study (study/liftoff/amplification.py):
         DIR/amplification.png to docs/figures/, DIR/amplification.md to docs/liftoff-amplification-report.md,
         DIR/amplification_findings.md into docs/results.md's <!-- daf:begin --> ... <!-- daf:end -->
+  python -m tools.publish changes --out DIR    the track-changes study (study/track_changes/run.py): its
+        figures (DIR/changes_*.png) to docs/figures/, DIR/track_changes.md to docs/track-changes-report.md,
+        DIR/track_changes_findings.md into docs/results.md's <!-- changes:begin --> ... <!-- changes:end -->
   python -m tools.publish bench --table FILE   the table printed by `make bench` into
         docs/performance.md's <!-- bench:begin --> ... <!-- bench:end -->, and the targets judged
         on it into its <!-- targets:begin --> ... <!-- targets:end -->
@@ -28,7 +31,7 @@ import re
 import shutil
 import time
 
-RESULTS = "docs/results.md"          # the findings, liftoff, asbuilt, daf and ride blocks
+RESULTS = "docs/results.md"          # the findings, liftoff, asbuilt, daf, ride and changes blocks
 PERFORMANCE = "docs/performance.md"  # the bench block
 FIGURES = "docs/figures"
 FIGURES_FROM_DOCS = "figures"        # FIGURES as linked from a file in docs/
@@ -36,6 +39,7 @@ REPORT = "docs/study-report.md"
 LIFTOFF_REPORT = "docs/liftoff-report.md"
 ASBUILT_REPORT = "docs/track-as-built-report.md"
 AMPLIFICATION_REPORT = "docs/liftoff-amplification-report.md"
+CHANGES_REPORT = "docs/track-changes-report.md"
 
 
 def replace_block(name, content, readme):
@@ -103,6 +107,13 @@ def daf(out):
     publish_report(os.path.join(out, "amplification.md"), AMPLIFICATION_REPORT, "amplification")
     replace_block("daf", findings_with(os.path.join(out, "amplification_findings.md"), names), RESULTS)
     print(f"[publish] the amplification table to {AMPLIFICATION_REPORT}, its findings into {RESULTS}")
+
+
+def changes(out):
+    names = copy_figures(out, "changes_*.png")
+    publish_report(os.path.join(out, "track_changes.md"), CHANGES_REPORT, "changes_")
+    replace_block("changes", findings_with(os.path.join(out, "track_changes_findings.md"), []), RESULTS)
+    print(f"[publish] {len(names)} figures to {FIGURES}, the report to {CHANGES_REPORT}, its findings into {RESULTS}")
 
 
 def cpu_name():
@@ -188,12 +199,14 @@ def main():
     sub.add_parser("asbuilt").add_argument("--out", required=True)
     sub.add_parser("daf").add_argument("--out", required=True)
     sub.add_parser("ride").add_argument("--out", required=True)
+    sub.add_parser("changes").add_argument("--out", required=True)
     sub.add_parser("bench").add_argument("--table", required=True)
     a = p.parse_args()
     if a.what == "bench":
         bench(a.table)
     else:
-        {"findings": findings, "liftoff": liftoff, "asbuilt": asbuilt, "daf": daf, "ride": ride}[a.what](a.out)
+        {"findings": findings, "liftoff": liftoff, "asbuilt": asbuilt, "daf": daf, "ride": ride,
+         "changes": changes}[a.what](a.out)
 
 
 if __name__ == "__main__":

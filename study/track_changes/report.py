@@ -34,8 +34,10 @@ def span(values, fmt=pct):
 
 
 def speeds_text(speeds):
-    return f"{min(speeds):g}-{max(speeds):g} m/s in steps of {speeds[1] - speeds[0]:g}" if len(speeds) > 1 \
-        else f"{speeds[0]:g} m/s"
+    steps = {b - a for a, b in zip(speeds, speeds[1:])}
+    if len(steps) == 1:
+        return f"{min(speeds):g}-{max(speeds):g} m/s in steps of {steps.pop():g}"
+    return ", ".join(f"{v:g}" for v in speeds[:-1]) + (" and " if len(speeds) > 1 else "") + f"{speeds[-1]:g} m/s"
 
 
 def support_stiffness(p, support, factor=1.0):
@@ -95,6 +97,16 @@ def lundqvist_section(rows, cfg):
                    f"{span([r['dF'][0] for r in sel])} | {span([r['dz'][0] for r in sel])} | "
                    f"{span([r['dF'][2] for r in sel])} | {span([r['dz'][2] for r in sel])} | "
                    f"{span([r['wheel'] / r['wheel_supported'] - 1 for r in sel])} |")
+    for s in (TWO_LAYER, THREE_LAYER):
+        sel = sorted((r for r in rows if r["support"] == s and r["count"] == 1 and r["gap"] == 1e-3),
+                     key=lambda r: r["speed"])
+        if len(sel) > 1:
+            lo, hi = sel[0], sel[-1]
+            out += ["", f"{SHORT[s]}: from {lo['speed']:g} to {hi['speed']:g} m/s the force increase at the sleeper "
+                    f"after the void goes from {pct(lo['dF'][2])} to {pct(hi['dF'][2])}, before it from "
+                    f"{pct(lo['dF'][0])} to {pct(hi['dF'][0])}; the displacement increase after it from "
+                    f"{pct(lo['dz'][2])} to {pct(hi['dz'][2])}, before it from {pct(lo['dz'][0])} to "
+                    f"{pct(hi['dz'][0])}."]
     out += ["", "What is comparable: the case (one sleeper, 1 mm gap under an unloaded track) and the quantities (the "
             "peak force in the layer under the adjacent sleeper, which on the three-layer track is the "
             "sleeper-ballast force as theirs, and the adjacent sleeper's peak displacement, each over the fully "
@@ -225,7 +237,10 @@ def transition_section(p, cfg, results, names):
            f"its end. The peak force per wheel is the largest R / 2 of any axle from {cfg.zone_before:g} m before "
            f"the ramp to {cfg.zone_after:g} m past its end. The rail deflection under a wheel is the nonlinear Hertz "
            "law inverted (W = V - r + delta0 - (R / C_H)^(2/3), model.md 4); where axle 1 passes a probe it equals "
-           f"the FMU's probe[i].w to {tr['probe_check']:.1e} m in every run.", "",
+           f"the FMU's probe[i].w to {tr['probe_check']:.1e} m in every run. The stiffened layer is in series "
+           "with the pad (and on the three-layer track with the subgrade, unchanged): the table below gives the "
+           "support stiffness per sleeper that results. A structure that stiffens what lies under the ballast "
+           "(track.subgrade.k) is not one of these cases.", "",
            f"![peaks]({names[2]})", "", f"![profile]({names[3]})", ""]
     out += deflection_table(p, cfg, tr["profiles"])
     for s in (TWO_LAYER, THREE_LAYER):

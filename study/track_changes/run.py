@@ -81,7 +81,9 @@ class Config:
 
 
 FULL = Config("full", hanging_speeds=(20.0, 30.0, 40.0, 50.0, 60.0, 70.0, 80.0), counts=(1, 2, 3),
-              gaps=(0.5e-3, 1e-3, 2e-3), transition_speeds=(30.0, 40.0, 50.0, 60.0, 70.0, 80.0, 90.0),
+              gaps=(0.5e-3, 1e-3, 2e-3),
+              # 5 m/s steps up to 60: the uniform tracks' peaks (sleeper passing) lie at 40-50 m/s
+              transition_speeds=(30.0, 35.0, 40.0, 45.0, 50.0, 55.0, 60.0, 70.0, 80.0, 90.0),
               factors=(4.0, 10.0), ramps=(0.0, 5.0, 10.0, 20.0))
 QUICK = Config("quick", hanging_speeds=(40.0,), counts=(1,), gaps=(1e-3,), transition_speeds=(60.0,),
                factors=(10.0,), ramps=(0.0, 10.0), check_per_bay=(2, 4), figure_speed=40.0)
@@ -369,13 +371,16 @@ def measure(job):
     """One run in a worker process, reduced there to what the report uses (a run's samples are
     megabytes; 400 of them would not fit in memory together)."""
     kind, key, run, p, cfg, fmu = job
+    started = time.process_time()
     c = with_probes(simulate(fmu, run), run)
     if kind == "transition":
-        return transition_measures(c, p, cfg, key)
-    count = key[1] if kind == "hanging" else 1
-    measured = hanging_measures(c, p, cfg, count)
-    if kind == "hanging" and count == 1 and key[2] in (0.0, 1e-3) and key[3] == cfg.figure_speed:
-        measured["trace"] = trace(c, p, cfg)
+        measured = transition_measures(c, p, cfg, key)
+    else:
+        count = key[1] if kind == "hanging" else 1
+        measured = hanging_measures(c, p, cfg, count)
+        if kind == "hanging" and count == 1 and key[2] in (0.0, 1e-3) and key[3] == cfg.figure_speed:
+            measured["trace"] = trace(c, p, cfg)
+    measured["cpu"] = time.process_time() - started     # the console's line only, never a file
     return measured
 
 
@@ -400,7 +405,7 @@ def run_all(fmu, p, cfg, out, jobs):
     return {"hanging": hanging_results(parts["hanging"], hanging), "traces": traces,
             "check": check_results(parts["check"], measured[n_h:n_h + n_c]),
             "transition": transition_results(parts["transition"], measured[n_h + n_c:]),
-            "runs": len(jobs_list)}
+            "runs": len(jobs_list)}, sum(m["cpu"] for m in measured)
 
 
 def main():
@@ -423,13 +428,13 @@ def main():
         return 0
     model = Model.load(a.fmu, None)
     cfg, p = (QUICK if a.quick else FULL).with_codes(model), model.start
-    results = run_all(a.fmu, p, cfg, a.out, a.jobs)
+    results, cpu = run_all(a.fmu, p, cfg, a.out, a.jobs)
     with open(saved, "wb") as f:
         pickle.dump((p, cfg, results), f)
     with Heartbeat("[track changes] report", unit=None, start="[track changes] writing the report and its figures"):
         report.write(a.out, p, cfg, results)
     print(f"[track changes] {a.out}/track_changes.md written: {results['runs']} runs in "
-          f"{time.time() - started:.0f} s ({a.jobs} worker processes)")
+          f"{time.time() - started:.0f} s ({a.jobs} worker processes, their runs {cpu:.0f} s of CPU time)")
     return 0
 
 
