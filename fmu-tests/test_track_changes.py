@@ -2,7 +2,10 @@
 exactly the sleepers they mean (read by model.md 2e's rule, and through the FMU), its rail deflection
 under the wheel (the nonlinear Hertz law inverted) against the FMU's own probe, and what it publishes."""
 
+import os
 import re
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -87,3 +90,22 @@ def test_every_published_figure_exists_and_is_in_the_figure_table():
     for name in names:
         assert (ROOT / "docs" / "figures" / name).is_file(), name
         assert f"| {name[:-4]} |" in table, name
+
+
+def test_publish_puts_the_report_figures_and_block_in_place(tmp_path):
+    """tools.publish changes: DIR/changes_*.png to docs/figures/, the report's image links made relative
+    to docs/, the findings between the block's markers and nothing else of results.md touched."""
+    out = tmp_path / "out"
+    out.mkdir()
+    (tmp_path / "docs").mkdir()
+    (out / "changes_a.png").write_bytes(b"\x89PNG a")
+    (out / "other.png").write_bytes(b"\x89PNG b")
+    (out / "track_changes.md").write_text("# report\n\n![a](changes_a.png)\n")
+    (out / "track_changes_findings.md").write_text("- a finding\n")
+    (tmp_path / "docs" / "results.md").write_text("before\n<!-- changes:begin -->\nold\n<!-- changes:end -->\nafter\n")
+    subprocess.run([sys.executable, "-m", "tools.publish", "changes", "--out", str(out)], cwd=tmp_path, check=True,
+                   capture_output=True, env=dict(os.environ, PYTHONPATH=str(ROOT)))
+    assert (tmp_path / "docs" / "results.md").read_text() == \
+        "before\n<!-- changes:begin -->\n- a finding\n<!-- changes:end -->\nafter\n"
+    assert (tmp_path / "docs" / "track-changes-report.md").read_text() == "# report\n\n![a](figures/changes_a.png)\n"
+    assert sorted(p.name for p in (tmp_path / "docs" / "figures").iterdir()) == ["changes_a.png"]
