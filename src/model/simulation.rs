@@ -462,23 +462,36 @@ impl Simulation {
     }
 
     /// The window's track assembled again for the window at `start` when the route's data under
-    /// it differ from those its matrices have (model.md 2e); the steppers follow before the next
-    /// step. Over a stretch whose data repeat nothing is done.
+    /// it differ from those its matrices have (model.md 2e); where more than the gaps differ, the
+    /// steppers follow before the next step (where only the voids moved, the fast stepper's
+    /// low-rank correction follows them). Over a stretch whose data repeat nothing is done.
     fn carry_route(&mut self, start: i64) {
         let sys = &mut self.system;
         let (Some(under), Some(window), Some(route)) = (&mut self.route_window, &sys.window, &sys.route) else {
             return;
         };
-        if under.follow(window, route, &sys.config.track, start) {
-            let origin = window.origin(start);
-            sys.voids = Voids::new(&sys.track, &sys.config.track, route, origin).map(|v| {
-                let mut bearing = vec![false; v.voids.len()];
-                v.bearing(&self.state.q, &self.state.qd, &mut bearing);
-                (v, bearing)
+        let changed = under.follow(window, route, &sys.config.track, start);
+        let origin = window.origin(start);
+        if changed.support && sys.all_bearing.is_some() {
+            sys.all_bearing = Some(TrackMatrices::new(
+                &sys.track,
+                &sys.config.track,
+                Some(route),
+                origin,
+                None,
+            ));
+        }
+        if changed.any() {
+            sys.voids = sys.route.as_ref().and_then(|route| {
+                Voids::new(&sys.track, &sys.config.track, route, origin).map(|v| {
+                    let mut bearing = vec![false; v.voids.len()];
+                    v.bearing(&self.state.q, &self.state.qd, &mut bearing);
+                    (v, bearing)
+                })
             });
             assemble(sys, origin);
-            self.stale_steppers = true;
         }
+        self.stale_steppers |= changed.support;
     }
 
     /// The voided layers the matrices hold as bearing set to those the state gives (after a
@@ -493,7 +506,6 @@ impl Simulation {
             bearing.copy_from_slice(&self.bearing_found);
             let origin = self.system.matrices.origin;
             assemble(&mut self.system, origin);
-            self.stale_steppers = true;
         }
     }
 
@@ -515,7 +527,6 @@ impl Simulation {
                 }
                 let origin = self.system.matrices.origin;
                 assemble(&mut self.system, origin);
-                self.stale_steppers = true;
             }
             self.solve_step(h)?;
             let Some((voids, bearing)) = &self.system.voids else {
@@ -795,7 +806,6 @@ impl Simulation {
             self.carry_route(window.centred(self.system.config.x0));
         }
         self.state = start_over_voids(&mut self.system, &mut self.contacts, &held);
-        self.stale_steppers |= self.system.voids.is_some();
         self.saved.copy_from(&self.state);
     }
 

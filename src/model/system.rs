@@ -33,6 +33,10 @@ pub struct System {
     /// The voided sleepers of the computed track (None without any), and which of them the
     /// matrices hold as bearing.
     pub voids: Option<(Voids, Vec<bool>)>,
+    /// Over a route with voids: the matrices with every voided layer bearing and no offset, which
+    /// the fast stepper factors (the open layers are its low-rank correction); they change only
+    /// where the route's other data do. None without gaps on the route: `matrices` is that.
+    pub all_bearing: Option<TrackMatrices>,
     pub bounds: PhysicalBounds,
     /// The bounds DOF by DOF, for the check after every step.
     pub dof_bounds: DofBounds,
@@ -203,7 +207,10 @@ impl System {
                 let n = v.voids.len();
                 (v, vec![false; n])
             });
+        let all_bearing =
+            (largest_gap > 0.0).then(|| TrackMatrices::new(&track, &config.track, route.as_ref(), start_origin, None));
         Ok(Self {
+            all_bearing,
             window,
             dof_bounds: DofBounds::new(&bounds, &track, config),
             bounds,
@@ -235,6 +242,11 @@ impl System {
             .iter()
             .filter_map(move |&(d, f)| self.track.shape_at(x_front - d - origin).map(|s| (s, f)))
             .chain(self.matrices.preload.iter().copied())
+    }
+
+    /// The matrices the fast stepper factors: with every voided layer bearing.
+    pub fn stepped_matrices(&self) -> &TrackMatrices {
+        self.all_bearing.as_ref().unwrap_or(&self.matrices)
     }
 
     /// Route position of the computed track's rear end for a window `start` periods along the

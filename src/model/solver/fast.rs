@@ -21,7 +21,11 @@
 //! A law that is not linear (one-way: which wheels touch; nonlinear: Hertz's tangent) is iterated
 //! within the step: each iteration relinks the vehicles whose springs changed and solves the small
 //! axle system again, with z0 and F unchanged. The track is never refactored.
+//!
+//! Voided sleepers: A is the track with every voided layer bearing; the layers open in the
+//! step's bearing set are a low-rank correction of z0, F and A⁻¹ Φᵀ g (`open_layers`).
 
+use super::open_layers::OpenLayers;
 use super::{SetupError, StepFailure};
 use crate::model::contact::{ContactSet, Coupling, Matrix4, RailUnderWheels, VehiclePrediction, VehicleStep};
 use crate::model::numerics::banded::{BandLdlt, InverseBand};
@@ -55,6 +59,7 @@ pub struct FastStepper {
     /// Largest distance between the first and last DOF of one rail element.
     span: usize,
     ws: Workspace,
+    open_layers: OpenLayers,
 }
 
 /// Every buffer a step needs, sized once.
@@ -143,6 +148,7 @@ impl FastStepper {
             lu: BandedLu::with_capacity(axles),
             span: sys.track.layout.element_span(),
             ws,
+            open_layers: OpenLayers::new(),
         })
     }
 
@@ -164,6 +170,7 @@ impl FastStepper {
         factor.reuse_on_demand(&mut self.inverse, width);
         // As in new: a step's factor must not depend on whether its stepper was built or renewed.
         (self.nm, self.factor) = (nm, factor.interleaved(2 * width));
+        self.open_layers.forget();
         Ok(())
     }
 
@@ -181,6 +188,9 @@ impl FastStepper {
     /// convergence; the contact set ends with the converged contact states.
     pub fn advance(&mut self, sys: &System, contacts: &mut ContactSet, state: &mut State) -> Result<(), StepFailure> {
         self.fill_inverse(&contacts.on_track);
+        self.open_layers
+            .follow(sys, &self.nm, &self.factor, &mut self.inverse, self.span)
+            .map_err(StepFailure::Setup)?;
         self.predict(sys, contacts, state);
         self.start_at_prediction(contacts);
         self.flexibility(&contacts.on_track);
@@ -229,6 +239,7 @@ impl FastStepper {
             s.spread(f, &mut ws.z);
         }
         self.factor.solve_in_place(&mut ws.z);
+        self.open_layers.correct_solve(&self.inverse, &mut ws.z);
         ws.rails.fill(RailUnderWheels::default());
         for contact in &contacts.axles {
             ws.rails[contact.axle.vehicle].predicted[contact.axle.wheelset] = contact.irregularity;
@@ -305,6 +316,14 @@ impl FastStepper {
             }
             start += hi + 1 - lo;
         }
+        self.open_layers.correct_flexibility(
+            &self.inverse,
+            self.span,
+            on_track,
+            (&ws.reach, &ws.row_start),
+            &mut ws.values,
+            &mut ws.derivatives,
+        );
     }
 
     /// Each vehicle linked through its wheels' current springs: its blocks and its prediction.
@@ -473,6 +492,8 @@ impl FastStepper {
             self.inverse
                 .add_columns(std::array::from_fn(|b| s.dof(b)), coefficients, &mut ws.z);
         }
+        let m = contacts.on_track.len();
+        self.open_layers.correct_response(&self.inverse, &ws.g[..m], &mut ws.z);
         self.nm.correct_all(
             &ws.q_pred,
             &ws.v_pred,
@@ -518,7 +539,7 @@ fn factor_and_band(
     nm: &Newmark,
     settings: &SolverSettings,
 ) -> Result<(BandLdlt, usize, usize), SetupError> {
-    let a = sys.matrices.effective(nm, &sys.track.free);
+    let a = sys.stepped_matrices().effective(nm, &sys.track.free);
     let factor = BandLdlt::factor(&a).map_err(|e| SetupError::TrackNotPositiveDefinite {
         dof: e.row,
         pivot: e.pivot,
@@ -538,7 +559,7 @@ pub fn inverse_bytes(sys: &System, nm: &Newmark, settings: &SolverSettings) -> R
 
 /// N_l A⁻¹ N_kᵀ from the stored band of A⁻¹ (zero when the elements are farther apart than the
 /// band), summed as in [`flexibility`].
-fn value_flexibility(inverse: &InverseBand, span: usize, l: &Shape, k: &Shape) -> f64 {
+pub(super) fn value_flexibility(inverse: &InverseBand, span: usize, l: &Shape, k: &Shape) -> f64 {
     if l.first_dof.abs_diff(k.first_dof) > inverse.width() + span {
         return 0.0;
     }
@@ -552,7 +573,7 @@ fn value_flexibility(inverse: &InverseBand, span: usize, l: &Shape, k: &Shape) -
 
 /// [N_l, N'_l, N''_l] A⁻¹ N_kᵀ from the stored band of A⁻¹ (zero when the elements are farther
 /// apart than the band).
-fn flexibility(inverse: &InverseBand, span: usize, l: &Shape, k: &Shape) -> [f64; 3] {
+pub(super) fn flexibility(inverse: &InverseBand, span: usize, l: &Shape, k: &Shape) -> [f64; 3] {
     if l.first_dof.abs_diff(k.first_dof) > inverse.width() + span {
         return [0.0; 3];
     }

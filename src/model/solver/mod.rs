@@ -3,6 +3,7 @@
 //! path, `reference` checks it. [`Steppers`] keeps the machinery of recurring step lengths.
 
 pub mod fast;
+mod open_layers;
 pub mod reference;
 
 use super::contact::ContactSet;

@@ -75,6 +75,31 @@ impl Voids {
         self.voids.binary_search_by_key(&i, |v| v.sleeper).ok()
     }
 
+    /// The layers open in `bearing`, as the fast stepper takes them out of its track with every
+    /// layer bearing (solver/open_layers.rs): each compression's shape on the free DOFs and its
+    /// Newmark stiffness k + a1 c; a layer with neither stiffness nor damping changes nothing.
+    pub fn open_layers<'a>(
+        &'a self,
+        bearing: &'a [bool],
+        free: &'a [bool],
+        a1: f64,
+    ) -> impl Iterator<Item = (Shape, f64)> + 'a {
+        self.voids
+            .iter()
+            .zip(bearing)
+            .filter(|&(_, &bears)| !bears)
+            .filter_map(move |(v, _)| {
+                let mut s = v.layer;
+                for a in 0..2 {
+                    if s.n[a] != 0.0 && !free[s.dof(a)] {
+                        s.n[a] = 0.0;
+                    }
+                }
+                let kappa = v.k + a1 * v.c;
+                (kappa > 0.0 && s.n != [0.0; 4]).then_some((s, kappa))
+            })
+    }
+
     /// Which layers bear in the state (q, q̇): closed (e >= g) and pushing (k (e - g) + c e_t >= 0).
     pub fn bearing(&self, q: &[f64], qd: &[f64], out: &mut [bool]) {
         for (v, bears) in self.voids.iter().zip(out) {

@@ -13,7 +13,7 @@
 //! it brings in different data, the window's track is assembled and factored again, once for that
 //! shift.
 
-use super::route::Route;
+use super::route::{Field, Route};
 use super::TrackConfig;
 use crate::model::validation::{number, reject, ConfigError};
 
@@ -182,19 +182,19 @@ impl RouteUnderWindow {
         self.start
     }
 
-    /// Moves to the window at `start`; true when the data under it differ from those before (its
-    /// track must be assembled again). No allocation.
-    pub fn follow(&mut self, window: &Window, route: &Route, cfg: &TrackConfig, start: i64) -> bool {
+    /// Moves to the window at `start`: what of the data under it differs from before (its track
+    /// must be assembled again). No allocation.
+    pub fn follow(&mut self, window: &Window, route: &Route, cfg: &TrackConfig, start: i64) -> Changed {
+        let mut changed = Changed::default();
         if start == self.start {
-            return false;
+            return changed;
         }
-        let mut changed = false;
         let keep = match start - self.start {
             // Periods still in the window move back; only the entering ones are read.
             d @ 1.. if (d as usize) < self.data.len() => {
                 let d = d as usize;
                 for k in 0..self.data.len() - d {
-                    changed |= self.data[k] != self.data[k + d];
+                    changed.add(&self.data[k], &self.data[k + d]);
                     self.data[k] = self.data[k + d];
                 }
                 self.data.len() - d
@@ -203,11 +203,40 @@ impl RouteUnderWindow {
         };
         for k in keep..self.data.len() {
             let local = route.local(cfg, window.midpoint(start, k));
-            changed |= self.data[k] != local;
+            changed.add(&self.data[k], &local);
             self.data[k] = local;
         }
         self.start = start;
         changed
+    }
+}
+
+/// What a shift changed of the route's data under the window.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Changed {
+    /// Any field but the gap: the track with every voided layer bearing changes (refactored).
+    pub support: bool,
+    /// The gaps: which sleepers are voided (the matrices and the voids, no refactorization).
+    pub gaps: bool,
+}
+
+impl Changed {
+    const GAP: usize = Field::Gap as usize;
+    const _GAP_IS_THE_GAP: () = assert!(matches!(Field::ALL[Self::GAP], Field::Gap));
+
+    fn add(&mut self, before: &[f64; 13], after: &[f64; 13]) {
+        for (f, (a, b)) in before.iter().zip(after).enumerate() {
+            if a != b {
+                match f {
+                    Self::GAP => self.gaps = true,
+                    _ => self.support = true,
+                }
+            }
+        }
+    }
+
+    pub fn any(self) -> bool {
+        self.support || self.gaps
     }
 }
 

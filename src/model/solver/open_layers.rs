@@ -1,0 +1,250 @@
+//! Voided sleepers in the fast step as a low-rank correction (model.md 2e: a few voided sleepers
+//! cost a low-rank correction, not a refactorization every step).
+//!
+//! The stepper factors the track with every voided layer bearing, with no offset (A: the route's
+//! k, c under each voided sleeper, as if it had no gap), so that its factor and band of A⁻¹ depend
+//! on the route's stiffnesses under the window alone, never on which layers bear. The layers that
+//! are open in the step's bearing set are taken out of it: each is a spring-damper on its
+//! compression e = sᵀ q whose Newmark stiffness κ = k + a1 c is rank one, so the step's matrix is
+//!
+//!   A_t = A - S D Sᵀ,  D = diag(κ),  A_t⁻¹ = A⁻¹ + A⁻¹ S C⁻¹ Sᵀ A⁻¹,  C = D⁻¹ - Sᵀ A⁻¹ S
+//!
+//! (Woodbury; C is r x r for r open layers and banded: layers farther apart than the band of A⁻¹
+//! do not couple; it is positive definite exactly when A_t is). The step reads A_t⁻¹ in three
+//! places, each corrected here:
+//! - the free response z0 = A_t⁻¹ b0:  z0 += A⁻¹ S C⁻¹ (Sᵀ z0);
+//! - the flexibility under the axles F = Φ A_t⁻¹ Φᵀ:  F += W C⁻¹ Wᵀ, W = Φ A⁻¹ S (and its Φ', Φ''
+//!   rows for a law that reads the rail's slope and curvature);
+//! - the axles' response A_t⁻¹ Φᵀ g:  += A⁻¹ S C⁻¹ Wᵀ g.
+//!
+//! C is formed and factored when the open set changes (r² entries of the band of A⁻¹); a step
+//! costs r dot products, two solves with C, 2 r columns of the band of A⁻¹ added to the track
+//! vector and, for each axle within reach of an open layer, its W and one more solve with C: linear
+//! in r. The load b0 comes from the matrices of the bearing set (their open layers left out, the
+//! bearing ones' offsets as constant forces), as the reference solver's does.
+
+use super::fast::{flexibility, value_flexibility};
+use super::SetupError;
+use crate::model::numerics::banded::{BandLdlt, InverseBand};
+use crate::model::numerics::banded_lu::BandedLu;
+use crate::model::numerics::newmark::Newmark;
+use crate::model::system::System;
+use crate::model::track::Shape;
+use crate::model::train::Axle;
+
+/// The open voided layers of the current bearing set and what the step needs of them.
+#[derive(Clone, Debug)]
+pub struct OpenLayers {
+    /// The open layers C is factored for: each compression's shape (on the free DOFs) and κ.
+    layers: Vec<(Shape, f64)>,
+    /// The layers of the step being set up, compared with `layers`.
+    incoming: Vec<(Shape, f64)>,
+    /// Whether C is factored for `layers` with this stepper's factor.
+    formed: bool,
+    capacitance: BandedLu,
+    /// Per on-track axle, the open layers within its reach (a range of `layers`).
+    near: Vec<(usize, usize)>,
+    /// W: [N, N', N''] A⁻¹ s_l of axle c and open layer l at w[c r + l] (for l in near[c]).
+    w: Vec<[f64; 3]>,
+    /// C⁻¹ W0ᵀ: axle c's column at y[c r..(c + 1) r] (unset for an axle with no layer near).
+    y: Vec<f64>,
+    /// r scratch values.
+    t: Vec<f64>,
+}
+
+impl OpenLayers {
+    pub fn new() -> Self {
+        Self {
+            layers: Vec::new(),
+            incoming: Vec::new(),
+            formed: false,
+            capacitance: BandedLu::with_capacity(0),
+            near: Vec::new(),
+            w: Vec::new(),
+            y: Vec::new(),
+            t: Vec::new(),
+        }
+    }
+
+    /// The stepper's factor changed (a renewed stepper): C is formed again before the next step.
+    pub fn forget(&mut self) {
+        self.formed = false;
+    }
+
+    /// Takes the open layers of `sys`'s bearing set for a step of nm; when they are not those C
+    /// was factored for, forms and factors C (the band of A⁻¹ filled at their DOFs first when it
+    /// is computed on demand). Allocates only when the open layers outnumber any set before.
+    pub fn follow(
+        &mut self,
+        sys: &System,
+        nm: &Newmark,
+        factor: &BandLdlt,
+        inverse: &mut InverseBand,
+        span: usize,
+    ) -> Result<(), SetupError> {
+        self.incoming.clear();
+        if let Some((voids, bearing)) = &sys.voids {
+            self.incoming.extend(voids.open_layers(bearing, &sys.track.free, nm.a1));
+        }
+        if self.formed && self.incoming == self.layers {
+            return Ok(());
+        }
+        std::mem::swap(&mut self.incoming, &mut self.layers);
+        let r = self.layers.len();
+        if r > self.t.len() {
+            self.capacitance = BandedLu::with_capacity(r);
+            self.t.resize(r, 0.0);
+        }
+        if !inverse.is_complete() {
+            for (s, _) in &self.layers {
+                for b in 0..2 {
+                    factor.fill_inverse_rows(inverse, s.dof(b));
+                }
+            }
+        }
+        self.formed = true;
+        self.form_capacitance(inverse, span)
+    }
+
+    /// C = D⁻¹ - Sᵀ A⁻¹ S, factored.
+    fn form_capacitance(&mut self, inverse: &InverseBand, span: usize) -> Result<(), SetupError> {
+        let r = self.layers.len();
+        if r == 0 {
+            return Ok(());
+        }
+        let reach = inverse.width() + span;
+        let near = |i: usize, j: usize| self.layers[i].0.first_dof.abs_diff(self.layers[j].0.first_dof) <= reach;
+        let band = (0..r)
+            .map(|i| (i..r).take_while(|&j| near(i, j)).last().unwrap_or(i) - i)
+            .max()
+            .unwrap_or(0);
+        self.capacitance.reset(r, band, band);
+        for i in 0..r {
+            let (si, kappa) = &self.layers[i];
+            self.capacitance.add(i, i, 1.0 / kappa);
+            for j in i.saturating_sub(band)..(i + band + 1).min(r) {
+                let g = value_flexibility(inverse, span, si, &self.layers[j].0);
+                self.capacitance.add(i, j, -g);
+            }
+        }
+        self.capacitance
+            .factor()
+            .map_err(|e| SetupError::TrackNotPositiveDefinite {
+                dof: self.layers[e.column].0.first_dof,
+                pivot: 0.0,
+            })
+    }
+
+    /// z += A⁻¹ S C⁻¹ Sᵀ z: the track's response without the open layers, from the one with them
+    /// (z = A⁻¹ b to z = A_t⁻¹ b).
+    pub fn correct_solve(&mut self, inverse: &InverseBand, z: &mut [f64]) {
+        if self.layers.is_empty() {
+            return;
+        }
+        for (t, (s, _)) in self.t.iter_mut().zip(&self.layers) {
+            *t = s.interpolate(z);
+        }
+        self.add_layer_columns(inverse, z);
+    }
+
+    /// z += Σ_l A⁻¹ s_l (C⁻¹ t)_l.
+    fn add_layer_columns(&mut self, inverse: &InverseBand, z: &mut [f64]) {
+        let r = self.layers.len();
+        self.capacitance.solve_in_place(&mut self.t[..r]);
+        for ((s, _), &t) in self.layers.iter().zip(&self.t) {
+            inverse.add_columns(std::array::from_fn(|b| s.dof(b)), s.n.map(|nb| nb * t), z);
+        }
+    }
+
+    /// F += W C⁻¹ Wᵀ on the stored pairs of the on-track axles (row c holds the axles
+    /// reach[c].0..=reach[c].1 from row_start[c]; `derivatives` empty for a law that reads only
+    /// the rail's value). Beyond the stored pairs the correction has decayed with A⁻¹ itself.
+    pub fn correct_flexibility(
+        &mut self,
+        inverse: &InverseBand,
+        span: usize,
+        on_track: &[(Axle, Shape)],
+        (reach, row_start): (&[(usize, usize)], &[usize]),
+        values: &mut [f64],
+        derivatives: &mut [[f64; 2]],
+    ) {
+        let (r, m) = (self.layers.len(), on_track.len());
+        if r == 0 || m == 0 {
+            return;
+        }
+        if self.near.len() < m || self.w.len() < m * r {
+            self.near.resize(m.max(self.near.len()), (0, 0));
+            self.w.resize(m * r, [0.0; 3]);
+            self.y.resize(m * r, 0.0);
+        }
+        let distance = inverse.width() + span;
+        for (c, (_, s)) in on_track.iter().enumerate() {
+            let lo = self
+                .layers
+                .partition_point(|(l, _)| l.first_dof + distance < s.first_dof);
+            let hi = self
+                .layers
+                .partition_point(|(l, _)| l.first_dof <= s.first_dof + distance);
+            self.near[c] = (lo, hi.max(lo));
+            let y = &mut self.y[c * r..(c + 1) * r];
+            y.fill(0.0);
+            let w = &mut self.w[c * r + lo..c * r + hi];
+            for ((w, y), (l, _)) in w.iter_mut().zip(&mut y[lo..hi]).zip(&self.layers[lo..hi]) {
+                *w = flexibility(inverse, span, s, l);
+                *y = w[0];
+            }
+            if lo < hi {
+                self.capacitance.solve_in_place(y);
+            }
+        }
+        for c in 0..m {
+            let (lo, hi) = self.near[c];
+            if lo == hi {
+                continue;
+            }
+            let (first, last) = reach[c];
+            for b in first..=last {
+                if self.near[b].0 == self.near[b].1 {
+                    continue;
+                }
+                let y = &self.y[b * r..(b + 1) * r];
+                let mut f = [0.0; 3];
+                for (w, y) in self.w[c * r + lo..c * r + hi].iter().zip(&y[lo..hi]) {
+                    f = std::array::from_fn(|k| f[k] + w[k] * y);
+                }
+                let at = row_start[c] + b - first;
+                values[at] += f[0];
+                if let Some(d) = derivatives.get_mut(at) {
+                    (d[0], d[1]) = (d[0] + f[1], d[1] + f[2]);
+                }
+            }
+        }
+    }
+
+    /// z += A⁻¹ S C⁻¹ Wᵀ g: the axles' forces g (on-track order) acting on the track without the
+    /// open layers, added to z = A_t⁻¹ b0 + A⁻¹ Φᵀ g.
+    pub fn correct_response(&mut self, inverse: &InverseBand, g: &[f64], z: &mut [f64]) {
+        let r = self.layers.len();
+        if r == 0 {
+            return;
+        }
+        // C⁻¹ Wᵀ g = Σ_c y_c g_c (y_c = C⁻¹ W0_cᵀ, formed in correct_flexibility): no solve here.
+        self.t[..r].fill(0.0);
+        let mut any = false;
+        for (c, &gc) in g.iter().enumerate() {
+            if self.near[c].0 == self.near[c].1 {
+                continue;
+            }
+            any = true;
+            for (t, y) in self.t.iter_mut().zip(&self.y[c * r..(c + 1) * r]) {
+                *t += y * gc;
+            }
+        }
+        if !any {
+            return;
+        }
+        for ((s, _), &t) in self.layers.iter().zip(&self.t) {
+            inverse.add_columns(std::array::from_fn(|b| s.dof(b)), s.n.map(|nb| nb * t), z);
+        }
+    }
+}
