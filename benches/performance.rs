@@ -327,6 +327,99 @@ fn window_rows() {
     );
 }
 
+/// A route file in the temporary directory (removed by the caller).
+fn route_file(name: &str, text: &str) -> std::path::PathBuf {
+    let path = std::env::temp_dir().join(format!("traintrack-bench-{}-{name}.csv", std::process::id()));
+    std::fs::write(&path, text).expect("a writable temporary directory");
+    path
+}
+
+/// The 8-car train at 60 m/s in its window on two layers (the supports voids are defined on),
+/// over the route `route` ("" for none).
+fn layered_window(route: &str) -> Config {
+    let mut c = endless(8, 60.0);
+    c.track.support = Support::TwoLayer;
+    c.track.route = route.to_string();
+    c
+}
+
+/// The route's rows (model.md 2e, issue 24), each against the uniform 8-car window on two layers
+/// in the same run: a route file equal to the parameters; 10 voided sleepers in the window at
+/// every instant (a 0.5 mm gap every tenth of the window, which the wheels close); a 10 km route
+/// whose pad stiffness changes at every sleeper (every shift brings new data: the window is
+/// refactored once per shift), per simulated second over 30 m of travel, and its memory per row.
+fn route_rows() {
+    let uniform = layered_window("");
+    let spacing = uniform.track.sleepers.spacing;
+    let window = Simulation::new(&uniform).unwrap().system().track.sleepers() as f64 * spacing;
+    let equal = route_file("equal", &format!("x,pad.k\n0,{}\n", uniform.track.sleepers.pad_k));
+    let (mut a, mut b) = (
+        warmed(&uniform, 1.0),
+        warmed(&layered_window(&equal.to_string_lossy()), 1.0),
+    );
+    let (tu, te) = interleaved_per_step(&mut a, &mut b, 10, 500);
+    println!(
+        "| route: a route file equal to the parameters vs the uniform 8-car window on two layers | {:.2}x ({:.2} us vs {:.2} us) |",
+        te / tu,
+        te * 1e6,
+        tu * 1e6
+    );
+    // Sleeper i sits at (i + 1/2) spacing; one voided sleeper every window / 10 along 3 km.
+    let every = (window / 10.0 / spacing).round() as usize;
+    let mut text = String::from("x,gap\n");
+    // From 1 km behind the route's origin: the window holds track behind the train's start.
+    let behind = (1e3 / spacing) as i64;
+    for i in (-behind..(3e3 / spacing) as i64).step_by(every) {
+        let x = (i as f64 + 0.5) * spacing;
+        text += &format!("{},5e-4\n{},0\n", x - 0.1, x + 0.1);
+    }
+    let voided = route_file("voids", &text);
+    let mut v = warmed(&layered_window(&voided.to_string_lossy()), 1.0);
+    let in_window = v.system().voids.as_ref().map_or(0, |(voids, _)| voids.voids.len());
+    let (tu, tv) = interleaved_per_step(&mut a, &mut v, 10, 500);
+    println!(
+        "| route: {in_window} voided sleepers in the window (gap 0.5 mm, closed under the wheels) vs the uniform 8-car window on two layers | {:.2}x ({:.2} us vs {:.2} us) |",
+        tv / tu,
+        tv * 1e6,
+        tu * 1e6
+    );
+    let rows = (1e4 / spacing) as usize;
+    let mut text = String::from("x,pad.k\n");
+    for i in 0..rows {
+        let k = uniform.track.sleepers.pad_k * (1.0 + 0.2 * (0.7 * i as f64).sin());
+        text += &format!("{},{k}\n", (i as f64 - behind as f64) * spacing);
+    }
+    let changing = route_file("changing", &text);
+    let changing_cfg = layered_window(&changing.to_string_lossy());
+    let (uniform_s, changing_s) = (
+        wall_per_simulated_second_over(&uniform, 30.0),
+        wall_per_simulated_second_over(&changing_cfg, 30.0),
+    );
+    println!(
+        "| route: 10 km whose pad stiffness changes at every sleeper vs the uniform 8-car window on two layers, wall time per simulated second over 30 m | {:.2}x ({:.3} s vs {:.3} s) |",
+        changing_s / uniform_s,
+        changing_s,
+        uniform_s
+    );
+    let before = LIVE.load(Ordering::Relaxed);
+    let sim = Simulation::new(&changing_cfg).unwrap();
+    let with_route = LIVE.load(Ordering::Relaxed) - before;
+    let table = sim.route_table().map_or(0, |t| t.bytes());
+    drop(sim);
+    let before = LIVE.load(Ordering::Relaxed);
+    let sim = Simulation::new(&uniform).unwrap();
+    let without = LIVE.load(Ordering::Relaxed) - before;
+    drop(sim);
+    println!(
+        "| route: memory of the 10 km route ({rows} rows) | {:.1} bytes per row in the state, {:.1} bytes per row of the instance's heap |",
+        table as f64 / rows as f64,
+        with_route.saturating_sub(without) as f64 / rows as f64
+    );
+    for path in [equal, voided, changing] {
+        std::fs::remove_file(path).expect("the bench's own file");
+    }
+}
+
 /// The random profile's construction (best of 3, s) and evaluation (s per call) for `cfg`.
 fn random_profile_costs(cfg: &RailConfig) -> (f64, f64) {
     let build = || Irregularity::new(cfg).expect("a valid rail");
@@ -366,6 +459,11 @@ fn main() {
     // table takes minutes), e.g. to compare two builds back to back.
     if std::env::args().skip(1).any(|a| a == "window") {
         window_rows();
+        return;
+    }
+    // `cargo bench --bench performance -- route`: the route's rows alone.
+    if std::env::args().skip(1).any(|a| a == "route") {
+        route_rows();
         return;
     }
     // `cargo bench --bench performance -- timoshenko`: the Timoshenko rail's rows alone.
@@ -457,6 +555,7 @@ fn main() {
 
     no_cliff(fast);
     window_rows();
+    route_rows();
     varying_steps();
 
     let before = LIVE.load(Ordering::Relaxed);

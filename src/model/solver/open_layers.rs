@@ -248,3 +248,124 @@ impl OpenLayers {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::fast::{Band, FastStepper};
+    use crate::model::contact::ContactSet;
+    use crate::model::numerics::newmark::Newmark;
+    use crate::model::state::State;
+    use crate::model::{Config, ContactModel, Simulation, Support, TrackConfig};
+
+    const SPACING: f64 = 0.625;
+
+    /// Ten voided sleepers 50..=59, gaps 0.3 and 0.6 mm in turn (the wheels close some, not all).
+    fn route() -> String {
+        let mut text = String::from("x,gap\n");
+        for i in 50..60 {
+            let x = (i as f64 + 0.5) * SPACING;
+            let g = if i % 2 == 0 { 3e-4 } else { 6e-4 };
+            text += &format!("{},{g}\n{},0\n", x - 0.1, x + 0.1);
+        }
+        text
+    }
+
+    /// Two vehicles at 40 m/s over a dip onto the voids, on a 60 m section of `support`.
+    fn passing(support: Support, contact: ContactModel, route: &str) -> Config {
+        let mut c = Config {
+            vehicles: 2,
+            speed: 40.0,
+            x0: 55.0,
+            contact,
+            track: TrackConfig {
+                length: 75.0,
+                support,
+                route: route.to_string(),
+                ..Default::default()
+            },
+            probes: [10.0, 30.0, 50.0],
+            ..Default::default()
+        };
+        c.rail.dip_depth = 1e-3;
+        c.rail.dip_x = 30.0;
+        c
+    }
+
+    /// Today's reassembly path for the step the simulation just took from `before`: a stepper
+    /// factored from the matrices of the bearing set it converged to (their open layers left out),
+    /// with no correction.
+    fn reassembled_step(sim: &Simulation, before: &State, h: f64) -> State {
+        let mut sys = sim.system().clone();
+        (sys.all_bearing, sys.voids) = (None, None);
+        let mut stepper = FastStepper::new(&sys, Newmark::new(h), &sys.config.solver, usize::MAX, Band::Whole).unwrap();
+        let mut contacts = ContactSet::new(sys.law, sys.train.axles(), sys.train.axle_load);
+        let mut state = before.clone();
+        let motion = state.motion.advanced(h, state.inputs.train_acceleration);
+        contacts.update(
+            (&sys.track, sys.origin(state.window_start)),
+            &sys.train,
+            &sys.irregularity,
+            &motion,
+            &state.in_contact,
+        );
+        stepper.advance(&sys, &mut contacts, &mut state).unwrap();
+        state
+    }
+
+    /// Over a passage of two vehicles across ten voids, every step of the fast solver with the
+    /// open layers as a low-rank correction equals the step of a stepper refactored for the
+    /// bearing set it converged to, to a rounding: the track's state to 1e-14 of its peak and the
+    /// wheel forces to 1e-14 Q (measured up to 2.1e-16 and 1.1e-16; the rigid law's, from the
+    /// wheelsets' accelerations, to 1e-12 Q, measured 1.8e-14); two-way and one-way contact and the
+    /// rigid law (which reads the rail's slope and curvature: F's derivative rows) on supports 2
+    /// and 3, the layers closing under the wheels and opening again.
+    #[test]
+    fn the_low_rank_step_equals_the_refactored_step_over_a_void_passage() {
+        let path = std::env::temp_dir().join(format!("traintrack-open-layers-{}.csv", std::process::id()));
+        std::fs::write(&path, route()).unwrap();
+        for support in [Support::TwoLayer, Support::ThreeLayer] {
+            for contact in [
+                ContactModel::TwoWayHertz,
+                ContactModel::OneWayHertz,
+                ContactModel::Rigid,
+            ] {
+                let mut sim = Simulation::new(&passing(support, contact, &path.to_string_lossy())).unwrap();
+                let q = sim.config().axle_load();
+                let (mut worst_q, mut worst_p, mut changes, mut open_near) = (0.0_f64, 0.0_f64, 0, 0);
+                let mut last = sim.system().voids.as_ref().unwrap().1.clone();
+                for step in 0..3000 {
+                    let before = sim.state().clone();
+                    sim.step(1e-4).unwrap();
+                    let bearing = &sim.system().voids.as_ref().unwrap().1;
+                    changes += usize::from(*bearing != last);
+                    last.clone_from(bearing);
+                    if step % 4 != 0 || bearing.iter().all(|&b| b) {
+                        continue;
+                    }
+                    open_near += 1;
+                    let oracle = reassembled_step(&sim, &before, 1e-4);
+                    let s = sim.state();
+                    let peak = oracle.q.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+                    for (a, b) in s.q.iter().zip(&oracle.q) {
+                        worst_q = worst_q.max((a - b).abs() / peak);
+                    }
+                    for (a, b) in s.p.iter().zip(&oracle.p) {
+                        worst_p = worst_p.max((a - b).abs() / q);
+                    }
+                }
+                eprintln!("{support:?} {contact:?}: track {worst_q:e} of peak, forces {worst_p:e} Q; {changes} bearing changes, {open_near} steps compared");
+                assert!(
+                    changes >= 10 && open_near > 100,
+                    "{support:?} {contact:?}: {changes} changes"
+                );
+                // The rigid law's force comes from the wheelset's acceleration: a0 times a rounding.
+                let force_tolerance = if contact == ContactModel::Rigid { 1e-12 } else { 1e-14 };
+                assert!(
+                    worst_q < 1e-14 && worst_p < force_tolerance,
+                    "{support:?} {contact:?}: {worst_q:e}, {worst_p:e}"
+                );
+            }
+        }
+        std::fs::remove_file(path).unwrap();
+    }
+}

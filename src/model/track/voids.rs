@@ -8,11 +8,11 @@
 //! Within a step the set of bearing layers is iterated to convergence (the simulation solves the
 //! step for an assumed set, reads the set the end state gives, and solves again from the step's
 //! start until the two agree), each solve with the wheels' contact set iterated inside it; the
-//! start's static equilibrium iterates the same way. A change of the set reassembles and
-//! refactors the track once; a step whose set does not change costs what a step without voids
-//! costs. (A low-rank correction on the factor without the layers would avoid the refactor; it
-//! needs the void forces as unknowns of the axles' small system inside the fast stepper, which
-//! this build leaves for later.)
+//! start's static equilibrium iterates the same way. A change of the set reassembles the matrices
+//! (the load's and the reference solver's); the fast stepper factors the track with every voided
+//! layer bearing and takes the open ones out as a low-rank correction ([`Voids::open_layers`],
+//! solver/open_layers.rs), so that neither a change of the set nor a shift that only moves the
+//! voids through the window refactors it.
 
 use super::route::Route;
 use super::{Shape, Support, Track, TrackConfig};
