@@ -234,7 +234,8 @@ impl FastStepper {
     fn predict(&mut self, sys: &System, contacts: &ContactSet, state: &State) {
         let (nm, ws) = (&self.nm, &mut self.ws);
         nm.predict_all(&state.q, &state.qd, &state.qdd, &mut ws.q_pred, &mut ws.v_pred);
-        sys.matrices.predicted_load(&ws.q_pred, &ws.v_pred, &mut ws.z);
+        sys.stepped_matrices().predicted_load(&ws.q_pred, &ws.v_pred, &mut ws.z);
+        self.open_layers.correct_load(&ws.q_pred, &ws.v_pred, &mut ws.z);
         for (s, f) in sys.moving_loads(contacts.motion.x_front, contacts.origin) {
             s.spread(f, &mut ws.z);
         }

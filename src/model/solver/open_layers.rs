@@ -20,8 +20,8 @@
 //! C is formed and factored when the open set changes (r² entries of the band of A⁻¹); a step
 //! costs r dot products, two solves with C, 2 r columns of the band of A⁻¹ added to the track
 //! vector and, for each axle within reach of an open layer, its W and one more solve with C: linear
-//! in r. The load b0 comes from the matrices of the bearing set (their open layers left out, the
-//! bearing ones' offsets as constant forces), as the reference solver's does.
+//! in r. The load b0 is the all-bearing track's (whose rows repeat over a uniform stretch: the
+//! periodic product), the open layers' terms taken out of it, plus the bearing ones' offsets.
 
 use super::fast::{flexibility, value_flexibility};
 use super::SetupError;
@@ -35,10 +35,10 @@ use crate::model::train::Axle;
 /// The open voided layers of the current bearing set and what the step needs of them.
 #[derive(Clone, Debug)]
 pub struct OpenLayers {
-    /// The open layers C is factored for: each compression's shape (on the free DOFs) and κ.
-    layers: Vec<(Shape, f64)>,
+    /// The open layers C is factored for: each compression's shape, k and c.
+    layers: Vec<(Shape, f64, f64)>,
     /// The layers of the step being set up, compared with `layers`.
-    incoming: Vec<(Shape, f64)>,
+    incoming: Vec<(Shape, f64, f64)>,
     /// Whether C is factored for `layers` with this stepper's factor.
     formed: bool,
     capacitance: BandedLu,
@@ -84,7 +84,7 @@ impl OpenLayers {
     ) -> Result<(), SetupError> {
         self.incoming.clear();
         if let Some((voids, bearing)) = &sys.voids {
-            self.incoming.extend(voids.open_layers(bearing, &sys.track.free, nm.a1));
+            self.incoming.extend(voids.open_layers(bearing));
         }
         if self.formed && self.incoming == self.layers {
             return Ok(());
@@ -96,18 +96,18 @@ impl OpenLayers {
             self.t.resize(r, 0.0);
         }
         if !inverse.is_complete() {
-            for (s, _) in &self.layers {
+            for (s, ..) in &self.layers {
                 for b in 0..2 {
                     factor.fill_inverse_rows(inverse, s.dof(b));
                 }
             }
         }
         self.formed = true;
-        self.form_capacitance(inverse, span)
+        self.form_capacitance(inverse, span, nm.a1)
     }
 
-    /// C = D⁻¹ - Sᵀ A⁻¹ S, factored.
-    fn form_capacitance(&mut self, inverse: &InverseBand, span: usize) -> Result<(), SetupError> {
+    /// C = D⁻¹ - Sᵀ A⁻¹ S, factored (D = diag(k + a1 c)).
+    fn form_capacitance(&mut self, inverse: &InverseBand, span: usize, a1: f64) -> Result<(), SetupError> {
         let r = self.layers.len();
         if r == 0 {
             return Ok(());
@@ -120,8 +120,8 @@ impl OpenLayers {
             .unwrap_or(0);
         self.capacitance.reset(r, band, band);
         for i in 0..r {
-            let (si, kappa) = &self.layers[i];
-            self.capacitance.add(i, i, 1.0 / kappa);
+            let (si, k, c) = &self.layers[i];
+            self.capacitance.add(i, i, 1.0 / (k + a1 * c));
             for j in i.saturating_sub(band)..(i + band + 1).min(r) {
                 let g = value_flexibility(inverse, span, si, &self.layers[j].0);
                 self.capacitance.add(i, j, -g);
@@ -135,13 +135,21 @@ impl OpenLayers {
             })
     }
 
+    /// b += S (K Sᵀ q* + C Sᵀ q̇*): the Newmark load of the track with every layer bearing made
+    /// that of the bearing set (an open layer pushes on nothing).
+    pub fn correct_load(&self, q_pred: &[f64], v_pred: &[f64], b: &mut [f64]) {
+        for (s, k, c) in &self.layers {
+            s.spread(k * s.interpolate(q_pred) + c * s.interpolate(v_pred), b);
+        }
+    }
+
     /// z += A⁻¹ S C⁻¹ Sᵀ z: the track's response without the open layers, from the one with them
     /// (z = A⁻¹ b to z = A_t⁻¹ b).
     pub fn correct_solve(&mut self, inverse: &InverseBand, z: &mut [f64]) {
         if self.layers.is_empty() {
             return;
         }
-        for (t, (s, _)) in self.t.iter_mut().zip(&self.layers) {
+        for (t, (s, ..)) in self.t.iter_mut().zip(&self.layers) {
             *t = s.interpolate(z);
         }
         self.add_layer_columns(inverse, z);
@@ -151,7 +159,7 @@ impl OpenLayers {
     fn add_layer_columns(&mut self, inverse: &InverseBand, z: &mut [f64]) {
         let r = self.layers.len();
         self.capacitance.solve_in_place(&mut self.t[..r]);
-        for ((s, _), &t) in self.layers.iter().zip(&self.t) {
+        for ((s, ..), &t) in self.layers.iter().zip(&self.t) {
             inverse.add_columns(std::array::from_fn(|b| s.dof(b)), s.n.map(|nb| nb * t), z);
         }
     }
@@ -181,15 +189,15 @@ impl OpenLayers {
         for (c, (_, s)) in on_track.iter().enumerate() {
             let lo = self
                 .layers
-                .partition_point(|(l, _)| l.first_dof + distance < s.first_dof);
+                .partition_point(|(l, ..)| l.first_dof + distance < s.first_dof);
             let hi = self
                 .layers
-                .partition_point(|(l, _)| l.first_dof <= s.first_dof + distance);
+                .partition_point(|(l, ..)| l.first_dof <= s.first_dof + distance);
             self.near[c] = (lo, hi.max(lo));
             let y = &mut self.y[c * r..(c + 1) * r];
             y.fill(0.0);
             let w = &mut self.w[c * r + lo..c * r + hi];
-            for ((w, y), (l, _)) in w.iter_mut().zip(&mut y[lo..hi]).zip(&self.layers[lo..hi]) {
+            for ((w, y), (l, ..)) in w.iter_mut().zip(&mut y[lo..hi]).zip(&self.layers[lo..hi]) {
                 *w = flexibility(inverse, span, s, l);
                 *y = w[0];
             }
@@ -243,7 +251,7 @@ impl OpenLayers {
         if !any {
             return;
         }
-        for ((s, _), &t) in self.layers.iter().zip(&self.t) {
+        for ((s, ..), &t) in self.layers.iter().zip(&self.t) {
             inverse.add_columns(std::array::from_fn(|b| s.dof(b)), s.n.map(|nb| nb * t), z);
         }
     }

@@ -76,28 +76,14 @@ impl Voids {
     }
 
     /// The layers open in `bearing`, as the fast stepper takes them out of its track with every
-    /// layer bearing (solver/open_layers.rs): each compression's shape on the free DOFs and its
-    /// Newmark stiffness k + a1 c; a layer with neither stiffness nor damping changes nothing.
-    pub fn open_layers<'a>(
-        &'a self,
-        bearing: &'a [bool],
-        free: &'a [bool],
-        a1: f64,
-    ) -> impl Iterator<Item = (Shape, f64)> + 'a {
+    /// layer bearing (solver/open_layers.rs): each compression's shape (sleeper and ballast DOFs,
+    /// never fixed: only the rail's end nodes are), k and c; a layer with neither changes nothing.
+    pub fn open_layers<'a>(&'a self, bearing: &'a [bool]) -> impl Iterator<Item = (Shape, f64, f64)> + 'a {
         self.voids
             .iter()
             .zip(bearing)
-            .filter(|&(_, &bears)| !bears)
-            .filter_map(move |(v, _)| {
-                let mut s = v.layer;
-                for a in 0..2 {
-                    if s.n[a] != 0.0 && !free[s.dof(a)] {
-                        s.n[a] = 0.0;
-                    }
-                }
-                let kappa = v.k + a1 * v.c;
-                (kappa > 0.0 && s.n != [0.0; 4]).then_some((s, kappa))
-            })
+            .filter(|&(v, &bears)| !bears && (v.k > 0.0 || v.c > 0.0))
+            .map(|(v, _)| (v.layer, v.k, v.c))
     }
 
     /// Which layers bear in the state (q, q̇): closed (e >= g) and pushing (k (e - g) + c e_t >= 0).
