@@ -240,7 +240,7 @@ impl FastStepper {
             s.spread(f, &mut ws.z);
         }
         self.factor.solve_in_place(&mut ws.z);
-        self.open_layers.correct_solve(&self.inverse, &mut ws.z);
+        self.open_layers.take_free_response(&ws.z);
         ws.rails.fill(RailUnderWheels::default());
         for contact in &contacts.axles {
             ws.rails[contact.axle.vehicle].predicted[contact.axle.wheelset] = contact.irregularity;
@@ -322,8 +322,8 @@ impl FastStepper {
             self.span,
             on_track,
             (&ws.reach, &ws.row_start),
-            &mut ws.values,
-            &mut ws.derivatives,
+            (&mut ws.values, &mut ws.derivatives),
+            &mut ws.u0,
         );
     }
 

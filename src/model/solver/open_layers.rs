@@ -12,14 +12,15 @@
 //! (Woodbury; C is r x r for r open layers and banded: layers farther apart than the band of A⁻¹
 //! do not couple; it is positive definite exactly when A_t is). The step reads A_t⁻¹ in three
 //! places, each corrected here:
-//! - the free response z0 = A_t⁻¹ b0:  z0 += A⁻¹ S C⁻¹ (Sᵀ z0);
+//! - the free response z0 = A_t⁻¹ b0:  z0 += A⁻¹ S C⁻¹ (Sᵀ z0) (under the axles at once, on the
+//!   whole track with the next);
 //! - the flexibility under the axles F = Φ A_t⁻¹ Φᵀ:  F += W C⁻¹ Wᵀ, W = Φ A⁻¹ S (and its Φ', Φ''
 //!   rows for a law that reads the rail's slope and curvature);
 //! - the axles' response A_t⁻¹ Φᵀ g:  += A⁻¹ S C⁻¹ Wᵀ g.
 //!
 //! C is formed and factored when the open set changes (r² entries of the band of A⁻¹); a step
-//! costs r dot products, two solves with C, 2 r columns of the band of A⁻¹ added to the track
-//! vector and, for each axle within reach of an open layer, its W and one more solve with C: linear
+//! costs r dot products, a solve with C, r columns of the band of A⁻¹ added to the track vector
+//! and, for each axle within reach of an open layer, its W and one more solve with C: linear
 //! in r. The load b0 is the all-bearing track's (whose rows repeat over a uniform stretch: the
 //! periodic product), the open layers' terms taken out of it, plus the bearing ones' offsets.
 
@@ -28,6 +29,7 @@ use super::SetupError;
 use crate::model::numerics::banded::{BandLdlt, InverseBand};
 use crate::model::numerics::banded_lu::BandedLu;
 use crate::model::numerics::newmark::Newmark;
+use crate::model::rail::AtWheel;
 use crate::model::system::System;
 use crate::model::track::Shape;
 use crate::model::train::Axle;
@@ -50,6 +52,8 @@ pub struct OpenLayers {
     y: Vec<f64>,
     /// r scratch values.
     t: Vec<f64>,
+    /// C⁻¹ Sᵀ z0 of the step's free response.
+    h0: Vec<f64>,
 }
 
 impl OpenLayers {
@@ -63,6 +67,7 @@ impl OpenLayers {
             w: Vec::new(),
             y: Vec::new(),
             t: Vec::new(),
+            h0: Vec::new(),
         }
     }
 
@@ -94,6 +99,7 @@ impl OpenLayers {
         if r > self.t.len() {
             self.capacitance = BandedLu::with_capacity(r);
             self.t.resize(r, 0.0);
+            self.h0.resize(r, 0.0);
         }
         if !inverse.is_complete() {
             for (s, ..) in &self.layers {
@@ -143,38 +149,32 @@ impl OpenLayers {
         }
     }
 
-    /// z += A⁻¹ S C⁻¹ Sᵀ z: the track's response without the open layers, from the one with them
-    /// (z = A⁻¹ b to z = A_t⁻¹ b).
-    pub fn correct_solve(&mut self, inverse: &InverseBand, z: &mut [f64]) {
-        if self.layers.is_empty() {
+    /// h0 = C⁻¹ Sᵀ z0 for z0 = A⁻¹ b0: A_t⁻¹ b0 = z0 + A⁻¹ S h0, whose columns are added in
+    /// `correct_response` together with the axles' (one pass); until then the step reads z0 only
+    /// under the axles, which `correct_flexibility` corrects.
+    pub fn take_free_response(&mut self, z: &[f64]) {
+        let r = self.layers.len();
+        if r == 0 {
             return;
         }
-        for (t, (s, ..)) in self.t.iter_mut().zip(&self.layers) {
-            *t = s.interpolate(z);
+        for (h, (s, ..)) in self.h0.iter_mut().zip(&self.layers) {
+            *h = s.interpolate(z);
         }
-        self.add_layer_columns(inverse, z);
-    }
-
-    /// z += Σ_l A⁻¹ s_l (C⁻¹ t)_l.
-    fn add_layer_columns(&mut self, inverse: &InverseBand, z: &mut [f64]) {
-        let r = self.layers.len();
-        self.capacitance.solve_in_place(&mut self.t[..r]);
-        for ((s, ..), &t) in self.layers.iter().zip(&self.t) {
-            inverse.add_columns(std::array::from_fn(|b| s.dof(b)), s.n.map(|nb| nb * t), z);
-        }
+        self.capacitance.solve_in_place(&mut self.h0[..r]);
     }
 
     /// F += W C⁻¹ Wᵀ on the stored pairs of the on-track axles (row c holds the axles
     /// reach[c].0..=reach[c].1 from row_start[c]; `derivatives` empty for a law that reads only
-    /// the rail's value). Beyond the stored pairs the correction has decayed with A⁻¹ itself.
+    /// the rail's value), and u0 += W h0 under them. Beyond the stored pairs the correction has
+    /// decayed with A⁻¹ itself.
     pub fn correct_flexibility(
         &mut self,
         inverse: &InverseBand,
         span: usize,
         on_track: &[(Axle, Shape)],
         (reach, row_start): (&[(usize, usize)], &[usize]),
-        values: &mut [f64],
-        derivatives: &mut [[f64; 2]],
+        (values, derivatives): (&mut [f64], &mut [[f64; 2]]),
+        u0: &mut [AtWheel],
     ) {
         let (r, m) = (self.layers.len(), on_track.len());
         if r == 0 || m == 0 {
@@ -197,9 +197,18 @@ impl OpenLayers {
             let y = &mut self.y[c * r..(c + 1) * r];
             y.fill(0.0);
             let w = &mut self.w[c * r + lo..c * r + hi];
-            for ((w, y), (l, ..)) in w.iter_mut().zip(&mut y[lo..hi]).zip(&self.layers[lo..hi]) {
+            let u = &mut u0[c];
+            for (((w, y), (l, ..)), h) in w
+                .iter_mut()
+                .zip(&mut y[lo..hi])
+                .zip(&self.layers[lo..hi])
+                .zip(&self.h0[lo..hi])
+            {
                 *w = flexibility(inverse, span, s, l);
                 *y = w[0];
+                u.value += w[0] * h;
+                u.slope += w[1] * h;
+                u.curvature += w[2] * h;
             }
             if lo < hi {
                 self.capacitance.solve_in_place(y);
@@ -229,27 +238,23 @@ impl OpenLayers {
         }
     }
 
-    /// z += A⁻¹ S C⁻¹ Wᵀ g: the axles' forces g (on-track order) acting on the track without the
-    /// open layers, added to z = A_t⁻¹ b0 + A⁻¹ Φᵀ g.
+    /// z += A⁻¹ S (h0 + C⁻¹ Wᵀ g): from z = A⁻¹ (b0 + Φᵀ g) to the response of the track without
+    /// the open layers, A_t⁻¹ (b0 + Φᵀ g), to the free response and the axles' forces g (on-track
+    /// order) at once.
     pub fn correct_response(&mut self, inverse: &InverseBand, g: &[f64], z: &mut [f64]) {
         let r = self.layers.len();
         if r == 0 {
             return;
         }
         // C⁻¹ Wᵀ g = Σ_c y_c g_c (y_c = C⁻¹ W0_cᵀ, formed in correct_flexibility): no solve here.
-        self.t[..r].fill(0.0);
-        let mut any = false;
+        self.t[..r].copy_from_slice(&self.h0[..r]);
         for (c, &gc) in g.iter().enumerate() {
             if self.near[c].0 == self.near[c].1 {
                 continue;
             }
-            any = true;
             for (t, y) in self.t.iter_mut().zip(&self.y[c * r..(c + 1) * r]) {
                 *t += y * gc;
             }
-        }
-        if !any {
-            return;
         }
         for ((s, ..), &t) in self.layers.iter().zip(&self.t) {
             inverse.add_columns(std::array::from_fn(|b| s.dof(b)), s.n.map(|nb| nb * t), z);
