@@ -132,6 +132,9 @@ TARGETS = (
     ("track.rail = 2 vs 1 step, track.support = 1", "<=", None, "issue 25"),
     ("track.rail = 2 vs 1 step, track.support = 2", "<=", None, "issue 25"),
     ("track.rail = 2 vs 1 step, track.support = 3", "<=", None, "issue 25"),
+    ("route: a route file equal to the parameters", "<=", 1.05, "issue 24"),
+    ("route: 10 voided sleepers in the window", "<=", 1.3, "issue 24"),
+    ("route: 10 km whose pad stiffness changes at every sleeper", "<=", 1.5, "issue 24"),
 )
 
 
