@@ -30,6 +30,13 @@ pub struct Singular {
 
 impl BandedLu {
     pub fn with_capacity(capacity: usize) -> Self {
+        Self::with_band(capacity, capacity, capacity)
+    }
+
+    /// Workspace for systems up to `capacity` unknowns whose bands reach at most `kl` below and
+    /// `ku` above the diagonal: capacity (2 kl + ku + 1) entries, not capacity².
+    pub fn with_band(capacity: usize, kl: usize, ku: usize) -> Self {
+        let width = (2 * kl + ku + 1).min(capacity);
         Self {
             capacity,
             n: 0,
@@ -37,7 +44,7 @@ impl BandedLu {
             upper: 0,
             row_step: 0,
             offset: 0,
-            a: vec![0.0; capacity * capacity],
+            a: vec![0.0; capacity * width],
             pivots: vec![0; capacity],
         }
     }

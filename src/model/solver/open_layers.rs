@@ -44,6 +44,8 @@ pub struct OpenLayers {
     /// Whether C is factored for `layers` with this stepper's factor.
     formed: bool,
     capacitance: BandedLu,
+    /// The most layers and the widest band the capacitance's workspace holds.
+    room: (usize, usize),
     /// Per on-track axle, the open layers within its reach (a range of `layers`).
     near: Vec<(usize, usize)>,
     /// W: [N, N', N''] A⁻¹ s_l of axle c and open layer l at w[c r + l] (for l in near[c]).
@@ -63,6 +65,7 @@ impl OpenLayers {
             incoming: Vec::new(),
             formed: false,
             capacitance: BandedLu::with_capacity(0),
+            room: (0, 0),
             near: Vec::new(),
             w: Vec::new(),
             y: Vec::new(),
@@ -97,7 +100,6 @@ impl OpenLayers {
         std::mem::swap(&mut self.incoming, &mut self.layers);
         let r = self.layers.len();
         if r > self.t.len() {
-            self.capacitance = BandedLu::with_capacity(r);
             self.t.resize(r, 0.0);
             self.h0.resize(r, 0.0);
         }
@@ -108,8 +110,9 @@ impl OpenLayers {
                 }
             }
         }
-        self.formed = true;
-        self.form_capacitance(inverse, span, nm.a1)
+        let formed = self.form_capacitance(inverse, span, nm.a1);
+        self.formed = formed.is_ok();
+        formed
     }
 
     /// C = D⁻¹ - Sᵀ A⁻¹ S, factored (D = diag(k + a1 c)).
@@ -124,6 +127,10 @@ impl OpenLayers {
             .map(|i| (i..r).take_while(|&j| near(i, j)).last().unwrap_or(i) - i)
             .max()
             .unwrap_or(0);
+        if r > self.room.0 || band > self.room.1 {
+            self.room = (r.max(self.room.0), band.max(self.room.1));
+            self.capacitance = BandedLu::with_band(self.room.0, self.room.1, self.room.1);
+        }
         self.capacitance.reset(r, band, band);
         for i in 0..r {
             let (si, k, c) = &self.layers[i];
