@@ -11,7 +11,8 @@
 //! Over a route (model.md 2e) the window carries the route's data ([`RouteUnderWindow`]): where a
 //! shift leaves the data under the window as they were (a uniform stretch), nothing changes; where
 //! it brings in different data, the window's track is assembled and factored again, once for that
-//! shift.
+//! shift; where only the gaps differ (voids moving through the window), it is assembled again but
+//! not refactored (the fast stepper factors the track with every voided layer bearing).
 
 use super::route::{Field, Route};
 use super::TrackConfig;
