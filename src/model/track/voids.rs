@@ -8,11 +8,11 @@
 //! Within a step the set of bearing layers is iterated to convergence (the simulation solves the
 //! step for an assumed set, reads the set the end state gives, and solves again from the step's
 //! start until the two agree), each solve with the wheels' contact set iterated inside it; the
-//! start's static equilibrium iterates the same way. A change of the set reassembles and
-//! refactors the track once; a step whose set does not change costs what a step without voids
-//! costs. (A low-rank correction on the factor without the layers would avoid the refactor; it
-//! needs the void forces as unknowns of the axles' small system inside the fast stepper, which
-//! this build leaves for later.)
+//! start's static equilibrium iterates the same way. A change of the set reassembles the matrices
+//! (the load's and the reference solver's); the fast stepper factors the track with every voided
+//! layer bearing and takes the open ones out as a low-rank correction ([`Voids::open_layers`],
+//! solver/open_layers.rs), so that neither a change of the set nor a shift that only moves the
+//! voids through the window refactors it.
 
 use super::route::Route;
 use super::{Shape, Support, Track, TrackConfig};
@@ -73,6 +73,17 @@ impl Voids {
     /// The void of sleeper i, if it has one.
     pub fn of_sleeper(&self, i: usize) -> Option<usize> {
         self.voids.binary_search_by_key(&i, |v| v.sleeper).ok()
+    }
+
+    /// The layers open in `bearing`, as the fast stepper takes them out of its track with every
+    /// layer bearing (solver/open_layers.rs): each compression's shape (sleeper and ballast DOFs,
+    /// never fixed: only the rail's end nodes are), k and c; a layer with neither changes nothing.
+    pub fn open_layers<'a>(&'a self, bearing: &'a [bool]) -> impl Iterator<Item = (Shape, f64, f64)> + 'a {
+        self.voids
+            .iter()
+            .zip(bearing)
+            .filter(|&(v, &bears)| !bears && (v.k > 0.0 || v.c > 0.0))
+            .map(|(v, _)| (v.layer, v.k, v.c))
     }
 
     /// Which layers bear in the state (q, q̇): closed (e >= g) and pushing (k (e - g) + c e_t >= 0).
