@@ -11,7 +11,9 @@ mod common;
 
 use common::sim::new_sim;
 use std::path::{Path, PathBuf};
-use traintrack::model::{Config, ContactModel, Simulation, SolverKind, SolverSettings, Support, TrackConfig};
+use traintrack::model::{
+    Config, ContactModel, Simulation, SolverKind, SolverSettings, StepError, Support, TrackConfig,
+};
 
 fn route_file(name: &str, text: &str) -> PathBuf {
     let path = std::env::temp_dir().join(format!("traintrack-voids-{}-{name}.csv", std::process::id()));
@@ -412,5 +414,59 @@ fn the_window_over_voids_equals_a_section_three_windows_long() {
     assert!(sim.system().voids.is_some(), "the window holds the voids at the end");
     // Measured 5.4e-12.
     assert!(e < 5e-10, "{e}");
+    std::fs::remove_file(path).unwrap();
+}
+
+/// A void whose layer is so heavily damped (substructure.c = 1e9 N.s/m, its range's top) that a
+/// sleeper closing it stops within the step: solved open the sleeper passes the gap, solved bearing
+/// it stops short of it, so the bearing set alternates and never settles, not even in substeps.
+/// The call fails with its own error naming the sleeper's route position and the solves, and
+/// leaves the simulation as it was.
+#[test]
+fn a_bearing_set_that_does_not_converge_is_an_error_naming_the_voided_sleepers() {
+    let (first, last) = (52, 53);
+    let text = format!(
+        "x,gap,substructure.c\n{},5e-4,1e9\n{},0,1.2e5\n",
+        sleeper_x(first) - 0.1,
+        sleeper_x(last) + 0.1
+    );
+    let path = route_file("chatter", &text);
+    let mut sim = new_sim(&passing(
+        Support::TwoLayer,
+        &path,
+        SolverKind::Fast,
+        ContactModel::TwoWayHertz,
+    ));
+    let mut failure = None;
+    for step in 0..2500 {
+        let before = bits(&sim);
+        if let Err(e) = sim.step(1e-4) {
+            assert!(bits(&sim) == before, "a failed step leaves the state as it was");
+            failure = Some((step, e));
+            break;
+        }
+    }
+    let (step, e) = failure.expect("the bearing set chatters");
+    println!("step {step}: {e}");
+    let StepError::BearingNotConverged {
+        sleepers_x, iterations, ..
+    } = &e
+    else {
+        panic!("step {step}: {e:?}")
+    };
+    assert_eq!(*iterations, 16);
+    let voided = [sleeper_x(first), sleeper_x(last)];
+    assert!(
+        !sleepers_x.is_empty() && sleepers_x.iter().all(|x| voided.contains(x)),
+        "{sleepers_x:?}"
+    );
+    let message = e.to_string();
+    for part in [
+        "bearing set did not converge",
+        "in 16 solves",
+        &format!("x = {} m", sleepers_x[0]),
+    ] {
+        assert!(message.contains(part), "{message}");
+    }
     std::fs::remove_file(path).unwrap();
 }

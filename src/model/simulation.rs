@@ -60,6 +60,15 @@ pub enum StepError {
         substeps: u32,
         cause: String,
     },
+    /// The set of bearing layers under voided sleepers kept changing within a step, not even
+    /// settling in `substeps` substeps (model.md 2e).
+    BearingNotConverged {
+        time: f64,
+        sleepers_x: Vec<f64>,
+        iterations: usize,
+        substeps: u32,
+        dt: f64,
+    },
     /// The train's speed left the range in which the contact law is stable with this step.
     Unstable { time: f64, speed: f64, dt: f64, limit: f64 },
     /// The train reached a speed at which even the finest internal step, dt / 2^max_refinement,
@@ -133,6 +142,19 @@ impl fmt::Display for StepError {
             } => {
                 write!(f, "the contact law did not converge at t = {} s at axle {} (also in {substeps} substeps): {cause}", number(*time), axle + 1)
             }
+            Self::BearingNotConverged {
+                time,
+                sleepers_x,
+                iterations,
+                substeps,
+                dt,
+            } => write!(
+                f,
+                "the voided sleepers' bearing set did not converge at t = {} s in {iterations} solves of the step (also in {substeps} substeps): the layers under the sleepers at {} (track.route's gap) keep opening and closing within the step; likely cause: a layer damping so large that it stops the sleeper within a step of solver.dt = {} s (use a shorter solver.dt or a smaller damping)",
+                number(*time),
+                super::solver::sleepers_at(sleepers_x),
+                number(*dt)
+            ),
             Self::Unstable { time, speed, dt, limit } => write!(
                 f,
                 "at t = {} s the train reached {} m/s, where rigid contact is stable only with steps up to {} s (solver.dt = {} s): use a shorter solver.dt or a lower speed",
@@ -424,7 +446,9 @@ impl Simulation {
     fn advance(&mut self, h: f64, time: f64) -> Result<(), StepError> {
         self.follow_train(h);
         match self.solve_over_voids(h) {
-            Err(StepFailure::NotConverged { .. }) => self.substeps(h, time)?,
+            Err(StepFailure::NotConverged { .. } | StepFailure::BearingNotConverged { .. }) => {
+                self.substeps(h, time)?
+            }
             other => other.map_err(|e| self.failure(time, e))?,
         }
         match self.state.settle(&self.system, h) {
@@ -528,7 +552,24 @@ impl Simulation {
             }
             self.state.copy_from(&self.void_start);
         }
-        Err(StepFailure::NotConverged { axle: 0 })
+        Err(self.bearing_not_converged())
+    }
+
+    /// The failure of a bearing set that kept changing: the voided sleepers whose layer the last
+    /// solve opened or closed, by route position.
+    fn bearing_not_converged(&self) -> StepFailure {
+        let Some((voids, bearing)) = &self.system.voids else {
+            unreachable!("only a step over voids iterates a bearing set")
+        };
+        let origin = self.system.matrices.origin;
+        let changing = (voids.voids.iter().zip(bearing.iter().zip(&self.bearing_found)))
+            .filter(|(_, (assumed, found))| assumed != found);
+        StepFailure::BearingNotConverged {
+            sleepers_x: changing
+                .map(|(v, _)| origin + self.system.track.sleeper_x(v.sleeper))
+                .collect(),
+            iterations: MAX_BEARING_ITERATIONS,
+        }
     }
 
     fn solve_step(&mut self, h: f64) -> Result<(), StepFailure> {
@@ -574,6 +615,13 @@ impl Simulation {
                     self.system.law.describe(),
                     number(self.system.config.solver.dt)
                 ),
+            },
+            StepFailure::BearingNotConverged { sleepers_x, iterations } => StepError::BearingNotConverged {
+                time,
+                sleepers_x,
+                iterations,
+                substeps: self.system.config.solver.retry_substeps,
+                dt: self.system.config.solver.dt,
             },
             StepFailure::Unstable { speed, limit } => StepError::Unstable { time, speed, dt: self.system.config.solver.dt, limit },
             other => StepError::Singular { time, what: other.to_string() },

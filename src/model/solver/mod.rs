@@ -44,6 +44,12 @@ impl fmt::Display for SetupError {
     }
 }
 
+/// Route positions as "x = 50.4, 51 m".
+pub fn sleepers_at(sleepers_x: &[f64]) -> String {
+    let xs: Vec<String> = sleepers_x.iter().map(|&x| super::validation::number(x)).collect();
+    format!("x = {} m", xs.join(", "))
+}
+
 const MIB: f64 = (1 << 20) as f64;
 
 /// Why a step could not be taken.
@@ -53,6 +59,10 @@ pub enum StepFailure {
     Setup(SetupError),
     /// The contact law's iteration did not converge within the limit; `axle` (0-based) fit worst.
     NotConverged { axle: usize },
+    /// The set of bearing layers under voided sleepers (model.md 2e) still changed after
+    /// `iterations` solves of the step; `sleepers_x` are the route positions of the voided
+    /// sleepers whose layer opened or closed in the last of them.
+    BearingNotConverged { sleepers_x: Vec<f64>, iterations: usize },
     /// A vehicle's step matrix is singular for its wheels' linearisation.
     SingularVehicle { vehicle: usize },
     /// The small axle system is singular at this on-track axle.
@@ -68,6 +78,11 @@ impl fmt::Display for StepFailure {
         match self {
             Self::Setup(e) => write!(f, "{e}"),
             Self::NotConverged { axle } => write!(f, "the contact iteration did not converge at axle {}", axle + 1),
+            Self::BearingNotConverged { sleepers_x, iterations } => write!(
+                f,
+                "the bearing set of the voided sleepers did not converge in {iterations} solves: the layers under the sleepers at {} kept opening and closing",
+                sleepers_at(sleepers_x)
+            ),
             Self::SingularVehicle { vehicle } => write!(f, "vehicle {}'s step matrix is singular", vehicle + 1),
             Self::SingularAxles { axle } => write!(f, "the axle system is singular at axle {}", axle + 1),
             Self::Reference(what) => write!(f, "{what}"),
