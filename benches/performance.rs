@@ -8,6 +8,7 @@ use traintrack::model::irregularity::{Irregularity, RailConfig, Spectrum};
 use traintrack::model::numerics::banded::SymBand;
 use traintrack::model::numerics::newmark::Newmark;
 use traintrack::model::track::{Rail, TrackExtent};
+use traintrack::model::Probes;
 use traintrack::model::{Config, ContactModel, Simulation, SolverKind, SolverSettings, Support, TrackConfig};
 use traintrack::traintrack::variables::TrackSupportCode;
 
@@ -303,7 +304,7 @@ fn window_rows() {
             elements,
             ..TrackConfig::default()
         },
-        probes: [0.25 * length, 0.5 * length, 0.75 * length],
+        probes: Probes::at(&[0.25 * length, 0.5 * length, 0.75 * length]),
         ..Config::default()
     };
     let fixed = time_per_step(&section, 0.25, 10_000);
@@ -437,7 +438,7 @@ fn main() {
                 elements,
                 ..TrackConfig::default()
             },
-            probes: [length / 4.0, length / 2.0, 0.75 * length],
+            probes: Probes::at(&[length / 4.0, length / 2.0, 0.75 * length]),
             ..Config::default()
         };
         let t = time_per_step(&cfg, 0.5, 10_000);

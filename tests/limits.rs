@@ -1,6 +1,7 @@
 //! Inputs at the edges of what validation lets through: the simulation answers with an error or
 //! with finite numbers, never with a panic, a NaN output or an unbounded allocation.
 
+use traintrack::model::Probes;
 use traintrack::model::{Config, ContactModel, Simulation, SolverSettings, TrackConfig, VehicleConfig};
 
 #[test]
@@ -34,7 +35,7 @@ fn extreme_valid_inputs_never_panic_or_leak_nan() {
         vehicles: 1,
         x0: 15.0,
         track: short,
-        probes: [5.0, 10.0, 15.0],
+        probes: Probes::at(&[5.0, 10.0, 15.0]),
         ..Config::default()
     };
     let cases = [
@@ -94,7 +95,7 @@ fn extreme_valid_inputs_never_panic_or_leak_nan() {
                 elements: 2,
                 ..base.track.clone()
             },
-            probes: [0.0, 0.5, 1.0],
+            probes: Probes::at(&[0.0, 0.5, 1.0]),
             ..base.clone()
         },
     ];

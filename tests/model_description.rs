@@ -67,8 +67,8 @@ fn parameter_start_values_equal_the_defaults_the_binary_uses() {
     // 47 + track.support and its 14 data (model.md 2b) + track.extent, track.window.margin,
     // rail.psd.length (model.md 2c) + wheel.flat.kind (model.md 4b, issue 16) + track.rail,
     // track.rail.kGA, track.rail.rhoI (model.md 2f) + vehicle.body.bending.f and .zeta
-    // (model.md 3, issue 25) + track.route (2e).
-    assert_eq!(checked, 72, "every parameter of interface.md and model.md section 3");
+    // (model.md 3, issue 25) + track.route (2e) + probes and probe[4..16].x (issue 24).
+    assert_eq!(checked, 86, "every parameter of interface.md and model.md section 3");
 }
 
 #[test]
@@ -85,6 +85,7 @@ fn integer_limits_in_the_xml_are_the_ones_the_binary_enforces() {
     };
     assert_eq!(limits("track.elements"), (2, traintrack::model::config::MAX_ELEMENTS));
     assert_eq!(limits("vehicles"), (0, traintrack::model::config::MAX_VEHICLES));
+    assert_eq!(limits("probes"), (1, traintrack::model::config::MAX_PROBES));
 }
 
 /// Bounds no value reaches because a relation to another parameter comes first (the model's
@@ -104,9 +105,9 @@ fn context(name: &str, which: &str, model: &mut TrainTrack) {
         model.set_real(vr, value, Phase::Instantiated).unwrap();
     };
     match (name, which) {
-        ("track.length", _) => (1..=3).for_each(|i| set(&format!("probe[{i}].x"), 0.0)),
+        ("track.length", _) => (1..=16).for_each(|i| set(&format!("probe[{i}].x"), 0.0)),
         // Any route position on the endless track (track.extent = 2).
-        ("probe[1].x" | "probe[2].x" | "probe[3].x", _) => model
+        (probe, _) if probe.starts_with("probe[") && probe.ends_with("].x") => model
             .set_integer(value_reference("track.extent").unwrap(), 2, Phase::Instantiated)
             .unwrap(),
         // The longest profile: the 2^20-point table at the longest lambda_min.
@@ -233,10 +234,10 @@ fn outputs_are_listed_in_model_structure_and_calculated() {
     let outputs: Vec<usize> = (1..=elements.len())
         .filter(|&i| attribute(elements[i - 1], "causality") == Some("output"))
         .collect();
-    // 3 probes x 3 + 16 vehicles x (9 body: 6 + front.a, rear.a, bending.z + 2 x 7 bogie + 4 x 8
-    // wheelset) + 3 train outputs + 3 probes x 5 sleeper outputs (sleeper.z, railseat.F,
+    // 16 probes x 3 + 16 vehicles x (9 body: 6 + front.a, rear.a, bending.z + 2 x 7 bogie + 4 x 8
+    // wheelset) + 3 train outputs + 16 probes x 5 sleeper outputs (sleeper.z, railseat.F,
     // ballast.z, sleeper.F, sleeper.gap) + track.window.x0 + solver.dt_used.
-    assert_eq!(outputs.len(), 9 + 16 * 55 + 3 + 15 + 1 + 1);
+    assert_eq!(outputs.len(), 16 * 3 + 16 * 55 + 3 + 16 * 5 + 1 + 1);
     let structure = &MODEL_DESCRIPTION_XML[MODEL_DESCRIPTION_XML.find("<ModelStructure>").unwrap()..];
     let unknowns: Vec<usize> = structure
         .split("<Unknown index=\"")
@@ -268,7 +269,7 @@ fn outputs_are_listed_in_model_structure_and_calculated() {
     // (direct feedthrough from body.v and omega) forms no loop at initialization. Checked against
     // the model in `initial_dependencies_are_what_the_start_depends_on`.
     let independent = initial_block.matches("dependencies=\"\"").count();
-    assert_eq!(independent, 16 * (2 + 2 * 2 + 4 * 2) + 3 + 3 + 1);
+    assert_eq!(independent, 16 * (2 + 2 * 2 + 4 * 2) + 16 + 3 + 1);
     let actuators: Vec<String> = (1..=elements.len())
         .filter(|&i| attribute(elements[i - 1], "name").is_some_and(|n| n.ends_with("actuator.F")))
         .map(|i| i.to_string())

@@ -4,6 +4,7 @@ mod common;
 
 use common::report;
 use common::sim::*;
+use traintrack::model::Probes;
 use traintrack::model::{Config, ContactModel};
 
 fn scenario(contact: ContactModel, kh: f64) -> Config {
@@ -16,7 +17,7 @@ fn scenario(contact: ContactModel, kh: f64) -> Config {
     };
     c.track.length = 40.0;
     c.track.elements = 80;
-    c.probes = [10.0, 20.0, 30.0];
+    c.probes = Probes::at(&[10.0, 20.0, 30.0]);
     // contact frequency sqrt(kH / Mw) / 2 pi = 1.41 kHz at kH = 1.4e11: 70 steps per period
     c.solver.dt = 1e-5;
     c

@@ -12,6 +12,7 @@ mod common;
 use common::beam::Beam;
 use common::report;
 use common::sim::*;
+use traintrack::model::Probes;
 use traintrack::model::{Config, ContactModel};
 
 fn standing(contact: ContactModel, damped: bool) -> Config {
@@ -24,7 +25,7 @@ fn standing(contact: ContactModel, damped: bool) -> Config {
     };
     c.track.length = 40.0;
     c.track.elements = 80;
-    c.probes = [10.0, 20.0, 30.0];
+    c.probes = Probes::at(&[10.0, 20.0, 30.0]);
     if !damped {
         c.track.c = 0.0;
         c.track.mu = 0.0;

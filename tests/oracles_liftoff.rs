@@ -6,6 +6,7 @@
 mod common;
 
 use common::report;
+use traintrack::model::Probes;
 use traintrack::model::{Config, ContactModel, Simulation, SolverKind, SolverSettings, TrackConfig};
 
 /// One vehicle at 90 m/s over a 2 mm, 0.5 m dip at 40 m: the front wheel lifts off.
@@ -234,7 +235,7 @@ fn fast_equals_reference_over_a_dip_with_lift_off() {
                 elements: 100,
                 ..TrackConfig::default()
             },
-            probes: [10.0, 20.0, 30.0],
+            probes: Probes::at(&[10.0, 20.0, 30.0]),
             solver: SolverSettings {
                 method,
                 ..Default::default()

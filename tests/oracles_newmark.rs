@@ -15,6 +15,7 @@ mod common;
 
 use common::report;
 use common::sim::*;
+use traintrack::model::Probes;
 use traintrack::model::{Config, ContactModel};
 
 fn state_at(contact: ContactModel, dt: f64, t: f64) -> Vec<f64> {
@@ -23,7 +24,7 @@ fn state_at(contact: ContactModel, dt: f64, t: f64) -> Vec<f64> {
         speed: 0.0,
         x0: 32.5, // axles at 30, 27.5, 12.5, 10 m
         contact,
-        probes: [10.0, 20.0, 30.0],
+        probes: Probes::at(&[10.0, 20.0, 30.0]),
         ..Config::default()
     };
     c.track.length = 40.0;

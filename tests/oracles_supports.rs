@@ -13,6 +13,7 @@ use common::frequency::{cdiv, magnitude, peaks, receptance};
 use common::sim::*;
 use common::{report, report_value};
 use std::f64::consts::PI;
+use traintrack::model::Probes;
 use traintrack::model::{Config, ContactModel, Simulation, SolverKind, SolverSettings, Support, TrackConfig};
 use traintrack::traintrack::variables::TrackSupportCode;
 
@@ -52,7 +53,7 @@ fn crossing(support: Support, contact: ContactModel, method: SolverKind) -> Conf
                 length: 40.0,
                 ..Default::default()
             },
-            probes: [10.0, 20.0, 30.0],
+            probes: Probes::at(&[10.0, 20.0, 30.0]),
             ..Default::default()
         },
     );
@@ -110,7 +111,7 @@ fn fast_equals_reference_on_both_discrete_supports_with_every_law() {
 
 fn bare(support: Support, length: f64) -> Config {
     let mut c = on(support, bare_track(length, 200));
-    c.probes = [length / 4.0, length / 2.0, 3.0 * length / 4.0];
+    c.probes = Probes::at(&[length / 4.0, length / 2.0, 3.0 * length / 4.0]);
     c
 }
 
@@ -361,7 +362,7 @@ fn undamped_discrete_track_conserves_energy() {
             c.x0 = 32.5;
             c.contact = contact;
             c.track.length = 40.0;
-            c.probes = [10.0, 20.0, 30.0];
+            c.probes = Probes::at(&[10.0, 20.0, 30.0]);
             c.track.mu = 0.0;
             c.vehicle.c1 = 0.0;
             c.vehicle.c2 = 0.0;
@@ -611,7 +612,7 @@ fn sleeper_outputs_under_a_standing_train() {
         c.vehicles = 1;
         c.speed = 0.0;
         c.x0 = 52.5; // axle 1 at 50 m: mid-bay between sleepers 79 and 80
-        c.probes = [50.0, 75.0, 10.0];
+        c.probes = Probes::at(&[50.0, 75.0, 10.0]);
         c.track.mu = 0.0;
         let mut sim = new_sim(&c);
         run(&mut sim, 1.0); // the damped track settles under the standing train

@@ -14,6 +14,7 @@ use common::{report, report_value};
 use std::f64::consts::PI;
 use traintrack::model::config::TrackExtent;
 use traintrack::model::track::Rail;
+use traintrack::model::Probes;
 use traintrack::model::{Config, ContactModel, SolverKind, SolverSettings, Support, TrackConfig};
 use traintrack::traintrack::variables::TrackSupportCode;
 
@@ -128,7 +129,7 @@ fn dip_run(support: Support) -> Config {
             support,
             ..Default::default()
         },
-        probes: [10.0, 20.0, 30.0],
+        probes: Probes::at(&[10.0, 20.0, 30.0]),
         ..Default::default()
     };
     c.solver.dt = 1e-4;

@@ -8,6 +8,7 @@ use common::report;
 use common::vehicle::{fixed_wheelset_frequencies, Veh, M10};
 use traintrack::model::config::VehicleConfig;
 use traintrack::model::vehicle::{BODY_BENDING, DOFS};
+use traintrack::model::Probes;
 
 /// The model's (M, C, K) of a rigid body in the DOF order [zc, phic, zt1, phit1, zt2, phit2,
 /// V1..V4]: without the bending coordinate, which a rigid body holds at zero (checked here: its
@@ -132,7 +133,7 @@ fn free_vibration_in_fixed_wheelset_modes() {
     c.vehicle.c2 = 0.0;
     c.track.length = 40.0;
     c.track.elements = 80;
-    c.probes = [10.0, 20.0, 30.0];
+    c.probes = Probes::at(&[10.0, 20.0, 30.0]);
     c.solver.dt = 1e-3;
     let (m, _, k) = veh_of(&c.vehicle).matrices(); // oracle matrices (checked equal to the model's above)
                                                    // mass-normalised modes of the 6x6 problem via M^-1/2 K M^-1/2 (M diagonal)

@@ -60,7 +60,7 @@ fn a_decaying_track_holds_no_subnormal_numbers() {
             elements: 40,
             ..TrackConfig::default()
         },
-        probes: [5.0, 10.0, 15.0],
+        probes: Probes::at(&[5.0, 10.0, 15.0]),
         ..Config::default()
     };
     let mut sim = Simulation::new(&config).unwrap();
@@ -716,6 +716,7 @@ fn the_profile_fuzz_seeds_hold_the_fuzz_targets_property() {
 use traintrack::model::limits::range;
 use traintrack::model::track::TrackExtent;
 use traintrack::model::validation::number;
+use traintrack::model::Probes;
 
 /// The stiffnesses and masses with a physical lower bound, and the support that uses each.
 const PHYSICAL: [(&str, i32); 19] = [
@@ -805,7 +806,7 @@ fn endless_run_from(x0: f64) -> Vec<[f64; 2]> {
     let mut c = one_vehicle(ContactModel::TwoWayHertz, 30.0, x0);
     c.track.extent = TrackExtent::Endless;
     (c.rail.dip_depth, c.rail.dip_length, c.rail.dip_x) = (2e-3, 1.0, x0 + 20.0);
-    c.probes = [x0 + 10.0, x0 + 20.0, x0 + 30.0];
+    c.probes = Probes::at(&[x0 + 10.0, x0 + 20.0, x0 + 30.0]);
     let mut sim = Simulation::new(&c).unwrap();
     (0..200)
         .map(|_| {

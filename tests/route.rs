@@ -14,6 +14,7 @@ mod common;
 use common::sim::*;
 use std::path::PathBuf;
 use traintrack::model::track::Rail;
+use traintrack::model::Probes;
 use traintrack::model::{Config, Simulation, Support, TrackConfig};
 
 const SUPPORTS: [Support; 3] = [Support::Continuous, Support::TwoLayer, Support::ThreeLayer];
@@ -37,7 +38,7 @@ fn case(support: Support) -> Config {
             support,
             ..Default::default()
         },
-        probes: [10.0, 30.0, 50.0],
+        probes: Probes::at(&[10.0, 30.0, 50.0]),
         ..Default::default()
     };
     c.rail.dip_depth = 1e-3;
@@ -386,7 +387,7 @@ fn the_window_over_a_transition_equals_a_section_three_windows_long() {
         section.track.route = path.to_string_lossy().into_owned();
         section.track.length = periods as f64 * period(support);
         section.track.elements = periods;
-        section.probes = [x0 - 10.0, x0 + 5.0, x0 + 40.0];
+        section.probes = Probes::at(&[x0 - 10.0, x0 + 5.0, x0 + 40.0]);
         let mut window = section.clone();
         window.track.extent = traintrack::model::track::TrackExtent::Endless;
         window.track.length = 100.0;
@@ -491,7 +492,7 @@ fn the_sleeper_outputs_read_the_routes_data_there() {
     c.speed = 0.0;
     c.x0 = 12.8125 + 2.5;
     c.rail.dip_depth = 0.0;
-    c.probes = [1.0, 2.0, 3.0];
+    c.probes = Probes::at(&[1.0, 2.0, 3.0]);
     c.track.route = path.to_string_lossy().into_owned();
     let sim = new_sim(&c);
     let (mut pads, mut layers) = (0.0, 0.0);

@@ -4,6 +4,7 @@
 //! (model.md 2d) landed: this train stands on the section at t = 0, so its start is no longer the zero state.
 
 use traintrack::model::vehicle::{BODY_BENDING, DOFS};
+use traintrack::model::Probes;
 use traintrack::model::{Config, ContactModel, Simulation, SolverKind, SolverSettings, TrackConfig, TrackEnds};
 
 /// The hash of the state's bits; the vehicles' without the bending coordinate, which the rigid
@@ -49,7 +50,7 @@ fn run(contact: ContactModel, method: SolverKind, ends: TrackEnds, steps: usize)
             ends,
             ..Default::default()
         },
-        probes: [10.0, 20.0, 30.0],
+        probes: Probes::at(&[10.0, 20.0, 30.0]),
         ..Default::default()
     };
     c.rail.dip_depth = 2e-3;

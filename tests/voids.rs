@@ -11,6 +11,7 @@ mod common;
 
 use common::sim::new_sim;
 use std::path::{Path, PathBuf};
+use traintrack::model::Probes;
 use traintrack::model::{
     Config, ContactModel, Simulation, SolverKind, SolverSettings, StepError, Support, TrackConfig,
 };
@@ -46,7 +47,7 @@ fn standing(bays: usize, front_sleeper: usize, route: &Path) -> Config {
             route: route.to_string_lossy().into_owned(),
             ..Default::default()
         },
-        probes: [1.0, 2.0, 3.0],
+        probes: Probes::at(&[1.0, 2.0, 3.0]),
         ..Default::default()
     }
 }
@@ -251,7 +252,7 @@ fn passing(support: Support, path: &Path, method: SolverKind, contact: ContactMo
             method,
             ..Default::default()
         },
-        probes: [10.0, 30.0, 50.0],
+        probes: Probes::at(&[10.0, 30.0, 50.0]),
         ..Default::default()
     };
     c.rail.dip_depth = 1e-3;
@@ -397,7 +398,7 @@ fn the_window_over_voids_equals_a_section_three_windows_long() {
     section.rail.dip_depth = 0.0;
     section.speed = 60.0;
     section.track.length = bays as f64 * SPACING;
-    section.probes = [x0 - 10.0, x0 + 5.0, x0 + 40.0];
+    section.probes = Probes::at(&[x0 - 10.0, x0 + 5.0, x0 + 40.0]);
     let mut window = section.clone();
     window.track.extent = traintrack::model::track::TrackExtent::Endless;
     window.track.length = 100.0;

@@ -6,6 +6,7 @@ mod common;
 use common::sim::{assert_fast_equals_reference_in_window, record, worst_relative};
 use traintrack::model::irregularity::Spectrum;
 use traintrack::model::track::TrackExtent;
+use traintrack::model::Probes;
 use traintrack::model::{Config, ContactModel, Simulation};
 
 /// Element length of the default track, m (the window's period for support 1).
@@ -48,7 +49,7 @@ fn window_config(case: Case, speed: f64, x0: f64, margin: f64) -> Config {
     let mut c = vehicle(case, speed, x0);
     c.track.extent = TrackExtent::Endless;
     c.track.window_margin = margin;
-    c.probes = [x0 - 10.0, x0 + 5.0, x0 + 40.0];
+    c.probes = Probes::at(&[x0 - 10.0, x0 + 5.0, x0 + 40.0]);
     c
 }
 
@@ -58,7 +59,7 @@ fn section_config(case: Case, speed: f64, x0: f64, length: f64) -> Config {
     let mut c = vehicle(case, speed, x0);
     c.track.length = length;
     c.track.elements = (length / H).round() as usize;
-    c.probes = [x0 - 10.0, x0 + 5.0, x0 + 40.0];
+    c.probes = Probes::at(&[x0 - 10.0, x0 + 5.0, x0 + 40.0]);
     c
 }
 
@@ -195,7 +196,7 @@ fn a_run_a_thousand_kilometres_along_the_route_keeps_its_precision() {
 #[test]
 fn probes_read_route_positions_and_zero_outside_the_window() {
     let mut c = window_config(Case::Smooth, 0.0, 500.0, 30.0);
-    c.probes = [495.0, 1e4, -3.0];
+    c.probes = Probes::at(&[495.0, 1e4, -3.0]);
     let sim = Simulation::new(&c).unwrap();
     assert!(sim.probe(0).w > 1e-4, "under the standing vehicle: {}", sim.probe(0).w);
     assert_eq!((sim.probe(1).w, sim.probe(2).w), (0.0, 0.0));

@@ -9,6 +9,7 @@ mod common;
 
 use common::sim::{assert_fast_equals_reference_in_window, record, worst_relative};
 use traintrack::model::track::{Support, TrackExtent};
+use traintrack::model::Probes;
 use traintrack::model::{Config, ContactModel, Simulation, State};
 use traintrack::traintrack::variables::TrackSupportCode;
 
@@ -53,7 +54,7 @@ fn window_config(support: Support, case: Case, speed: f64, x0: f64, margin: f64)
     let mut c = vehicle(support, case, speed, x0);
     c.track.extent = TrackExtent::Endless;
     c.track.window_margin = margin;
-    c.probes = [x0 - 10.0, x0 + 5.0, x0 + 40.0];
+    c.probes = Probes::at(&[x0 - 10.0, x0 + 5.0, x0 + 40.0]);
     c
 }
 
@@ -62,7 +63,7 @@ fn window_config(support: Support, case: Case, speed: f64, x0: f64, margin: f64)
 fn section_config(support: Support, case: Case, speed: f64, x0: f64, bays: usize) -> Config {
     let mut c = vehicle(support, case, speed, x0);
     c.track.length = bays as f64 * SPACING;
-    c.probes = [x0 - 10.0, x0 + 5.0, x0 + 40.0];
+    c.probes = Probes::at(&[x0 - 10.0, x0 + 5.0, x0 + 40.0]);
     c
 }
 
@@ -228,7 +229,7 @@ fn a_run_a_thousand_kilometres_along_on_sleepers_keeps_its_precision() {
 #[test]
 fn probes_read_sleepers_inside_the_window_and_zero_outside() {
     let mut c = window_config(Support::ThreeLayer, Case::Smooth, 0.0, 500.0, 30.0);
-    c.probes = [497.5, 1e4, -3.0];
+    c.probes = Probes::at(&[497.5, 1e4, -3.0]);
     let sim = Simulation::new(&c).unwrap();
     let under = sim.probe_sleeper(0);
     assert!(

@@ -120,7 +120,7 @@ impl Model {
         }
         writeln!(
             m,
-            "\nOutputs (those of vehicles beyond `vehicles` stay 0, contact false):\n"
+            "\nOutputs (those of vehicles beyond `vehicles` and of probes beyond `probes` stay 0, contact false):\n"
         )
         .unwrap();
         m.push_str("| name | for | type | unit | description |\n| --- | --- | --- | --- | --- |\n");

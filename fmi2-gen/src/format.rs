@@ -117,6 +117,7 @@ impl Variable {
         let sub = |s: &str| s.replace(&zero_based, zero).replace(&one_based, one);
         Variable {
             name: sub(&self.name),
+            start: self.start.as_deref().map(|s| multiples(s, index, one)),
             binding: sub(&self.binding),
             description: sub(&self.description),
             dependencies: self.dependencies.iter().map(|d| sub(d)).collect(),
@@ -182,6 +183,34 @@ impl Variable {
     }
 }
 
+/// A start that grows with the index: `{N*index}` -> N times the value (`{25*i}` -> "75" for
+/// i = 3), or "N index" in a pattern (`one` the index letter: "25 i").
+fn multiples(s: &str, index: &str, one: &str) -> String {
+    let close = format!("*{index}}}");
+    let (mut out, mut rest) = (String::new(), s);
+    while let Some(open) = rest.find('{') {
+        out.push_str(&rest[..open]);
+        let tail = &rest[open + 1..];
+        let factor = tail
+            .find(&close)
+            .and_then(|end| Some((tail[..end].parse::<u64>().ok()?, end)));
+        match factor {
+            Some((n, end)) => {
+                out.push_str(
+                    &one.parse::<u64>()
+                        .map_or_else(|_| format!("{n} {one}"), |v| (n * v).to_string()),
+                );
+                rest = &tail[end + close.len()..];
+            }
+            None => {
+                out.push('{');
+                rest = tail;
+            }
+        }
+    }
+    out + rest
+}
+
 /// "two-way Hertz" -> "TwoWayHertz", "track.ends" -> "TrackEnds".
 pub(crate) fn camel(s: &str) -> String {
     s.split(|c: char| !c.is_ascii_alphanumeric())
@@ -206,5 +235,18 @@ mod tests {
         assert_eq!(camel("two-way Hertz"), "TwoWayHertz");
         assert_eq!(camel("track.ends"), "TrackEnds");
         assert_eq!(camel("FRA class 1"), "FraClass1");
+    }
+
+    #[test]
+    fn a_start_may_be_a_multiple_of_the_index() {
+        assert_eq!(multiples("{25*i}", "i", "3"), "75");
+        assert_eq!(multiples("{25*i}", "i", "i"), "25 i");
+        assert_eq!(
+            multiples("{25*k}", "i", "3"),
+            "{25*k}",
+            "another index's multiple waits for it"
+        );
+        assert_eq!(multiples("{x*i} {2*i}", "i", "4"), "{x*i} 8");
+        assert_eq!(multiples("0.5", "i", "4"), "0.5");
     }
 }

@@ -18,7 +18,8 @@
 //! `author`, `version`, optional `generationTool`, `vendorTool` (needed once a variable has codes)
 //! and `documentationNote`, `defaultExperiment`, `logCategories`, `units`, `enumerations`) and
 //! `variables`, a list of variables or groups `{ "for": "i", "range": [1, 16], "variables": [...] }`
-//! repeated over an index (`{i}` 1-based, `{i0}` 0-based). A variable has `name`, `type`,
+//! repeated over an index (`{i}` 1-based, `{i0}` 0-based; in a start, `{25*i}` is 25 times the
+//! index, for a default that grows with it). A variable has `name`, `type`,
 //! `causality`, `binding` (the enum variant, with its indices: `ProbeX({i0})`), `description` and
 //! optionally `unit`, `displayUnit`, `declaredType`, `start`, `min`, `max`, `dependencies`
 //! (outputs: the names of the inputs it depends on directly, `*` standing for any index; default

@@ -11,7 +11,7 @@ use super::settings::SolverSettings;
 use super::validation::{finite, in_range, number, reject, ConfigError};
 use serde::{Deserialize, Serialize};
 
-pub use super::limits::{MAX_ELEMENTS, MAX_TRACK_LENGTH, MAX_VEHICLES};
+pub use super::limits::{MAX_ELEMENTS, MAX_PROBES, MAX_TRACK_LENGTH, MAX_VEHICLES};
 pub use super::track::{SleeperConfig, Support, TrackConfig, TrackEnds, TrackExtent};
 pub use super::vehicle::VehicleConfig;
 
@@ -37,8 +37,8 @@ pub struct Config {
     /// Rail irregularity along the route and the wheel flat (all off by default).
     pub rail: RailConfig,
     pub solver: SolverSettings,
-    /// Track probe positions, m.
-    pub probes: [f64; 3],
+    /// The track probes: how many are read and where.
+    pub probes: Probes,
     /// Gravity g, m/s^2 (static axle load Q = g (Mc/4 + Mt/2 + Mw)).
     pub gravity: f64,
     /// Constant extra forces moving with the train (no vehicle): (distance behind the front, N).
@@ -59,10 +59,47 @@ impl Default for Config {
             vehicle: VehicleConfig::default(),
             rail: RailConfig::default(),
             solver: SolverSettings::default(),
-            probes: defaults::PROBE_X,
+            probes: Probes::default(),
             gravity: defaults::GRAVITY,
             moving_forces: Vec::new(),
         }
+    }
+}
+
+/// The track probes (`probes`, `probe[i].x`): the first `count` of the MAX_PROBES positions are
+/// read; the outputs of the others are 0 and their positions are not used (nor checked).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Probes {
+    /// How many probes are read, 1..=MAX_PROBES.
+    pub count: usize,
+    /// Route positions of probes 1..=MAX_PROBES, m.
+    pub x: [f64; MAX_PROBES],
+}
+
+impl Default for Probes {
+    fn default() -> Self {
+        Self {
+            count: defaults::PROBES,
+            x: defaults::PROBE_X,
+        }
+    }
+}
+
+impl Probes {
+    /// `positions.len()` probes (at most MAX_PROBES) read at `positions` (the others at their
+    /// defaults).
+    pub fn at(positions: &[f64]) -> Self {
+        let mut probes = Self {
+            count: positions.len(),
+            ..Self::default()
+        };
+        probes.x[..positions.len()].copy_from_slice(positions);
+        probes
+    }
+
+    /// The positions of the probes read.
+    pub fn read(&self) -> &[f64] {
+        &self.x[..self.count.min(MAX_PROBES)]
     }
 }
 
@@ -83,7 +120,10 @@ impl Config {
         self.validate_stability(law)?;
         self.validate_resolution()?;
         in_range("g", self.gravity)?;
-        for (i, &x) in self.probes.iter().enumerate() {
+        if !(1..=MAX_PROBES).contains(&self.probes.count) {
+            return Err(reject("probes", self.probes.count, &format!("1..={MAX_PROBES}")));
+        }
+        for (i, &x) in self.probes.read().iter().enumerate() {
             let field = format!("probe[{}].x", i + 1);
             finite(&field, x)?;
             // On the endless track a probe is any route position (outside the window it reads 0).
@@ -290,8 +330,14 @@ mod tests {
         c.solver.dt = f64::NAN;
         assert_eq!(c.validate().unwrap_err().field, "solver.dt");
         let mut c = Config::default();
-        c.probes[2] = 150.0;
+        c.probes.x[2] = 150.0;
         assert_eq!(c.validate().unwrap_err().field, "probe[3].x");
+        c.probes.count = 2;
+        c.validate().expect("a probe beyond `probes` is not checked");
+        c.probes.count = MAX_PROBES + 1;
+        assert_eq!(c.validate().unwrap_err().field, "probes");
+        c.probes.count = 0;
+        assert_eq!(c.validate().unwrap_err().field, "probes");
         let c = Config {
             speed: -1.0,
             ..Config::default()

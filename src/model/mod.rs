@@ -31,7 +31,7 @@ pub mod train;
 pub mod validation;
 pub mod vehicle;
 
-pub use config::{Config, SleeperConfig, Support, TrackConfig, TrackEnds, VehicleConfig};
+pub use config::{Config, Probes, SleeperConfig, Support, TrackConfig, TrackEnds, VehicleConfig};
 pub use contact::{ContactLaw, ContactModel};
 pub use inputs::Inputs;
 pub use response::{BodyResponse, SleeperResponse, TrackPoint, VehicleResponse, WheelsetResponse};

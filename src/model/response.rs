@@ -124,6 +124,18 @@ pub fn sleeper_near(sys: &System, s: &State, x: f64) -> SleeperResponse {
         .map_or(SleeperResponse::default(), |i| sleeper(sys, s, i))
 }
 
+/// The rail at probe i (0-based); zero for a probe beyond `probes` (one not read).
+pub fn probe(sys: &System, s: &State, i: usize) -> TrackPoint {
+    let read = sys.config.probes.read().get(i);
+    read.map_or_else(TrackPoint::default, |&x| track_point(sys, s, x))
+}
+
+/// The sleeper nearest probe i (0-based); zero for a probe beyond `probes`.
+pub fn probe_sleeper(sys: &System, s: &State, i: usize) -> SleeperResponse {
+    let read = sys.config.probes.read().get(i);
+    read.map_or_else(SleeperResponse::default, |&x| sleeper_near(sys, s, x))
+}
+
 /// Body of vehicle i; zero for a vehicle that does not exist.
 pub fn body(sys: &System, s: &State, i: usize) -> BodyResponse {
     rigid_body(sys, s, i, BODY_Z, BODY_PHI)

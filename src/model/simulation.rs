@@ -796,15 +796,15 @@ impl Simulation {
         response::track_point(&self.system, &self.state, x)
     }
 
-    /// Track response at probe i (0-based, 0..3).
+    /// Track response at probe i (0-based, 0..MAX_PROBES; zero beyond `probes`).
     pub fn probe(&self, i: usize) -> TrackPoint {
-        self.track_point(self.system.config.probes[i])
+        response::probe(&self.system, &self.state, i)
     }
 
     /// The sleeper nearest probe i (0-based): its displacement, pad force and ballast mass (zero
-    /// where the support has none).
+    /// where the support has none, and beyond `probes`).
     pub fn probe_sleeper(&self, i: usize) -> SleeperResponse {
-        response::sleeper_near(&self.system, &self.state, self.system.config.probes[i])
+        response::probe_sleeper(&self.system, &self.state, i)
     }
 
     /// The sleeper nearest x.

@@ -4,7 +4,7 @@
 //! not compile until it is bound here.
 
 use crate::model::config::TrackExtent;
-use crate::model::config::MAX_VEHICLES;
+use crate::model::config::{MAX_PROBES, MAX_VEHICLES};
 use crate::model::inputs;
 use crate::model::irregularity::{FlatKind, Spectrum};
 use crate::model::track::Rail;
@@ -33,7 +33,7 @@ pub fn real_parameter(c: &mut Config, p: RealParameter) -> &mut f64 {
         RealParameter::RailShear => &mut c.track.rail_shear,
         RealParameter::RailRotaryInertia => &mut c.track.rail_rotary_inertia,
         RealParameter::Dt => &mut c.solver.dt,
-        RealParameter::ProbeX(i) => &mut c.probes[i],
+        RealParameter::ProbeX(i) => &mut c.probes.x[i],
         RealParameter::Mc => &mut v.mc,
         RealParameter::Jc => &mut v.jc,
         RealParameter::Mt => &mut v.mt,
@@ -90,6 +90,7 @@ pub fn integer_parameter(c: &Config, p: IntegerParameter) -> i32 {
     match p {
         IntegerParameter::Contact => ContactCode::from(c.contact).code(),
         IntegerParameter::Vehicles => c.vehicles as i32,
+        IntegerParameter::Probes => c.probes.count as i32,
         IntegerParameter::TrackElements => c.track.elements as i32,
         IntegerParameter::TrackEnds => TrackEndsCode::from(c.track.ends).code(),
         IntegerParameter::TrackExtent => TrackExtentCode::from(c.track.extent).code(),
@@ -108,6 +109,7 @@ pub fn integer_parameter(c: &Config, p: IntegerParameter) -> i32 {
 pub enum IntegerValue {
     Contact(ContactModel),
     Vehicles(usize),
+    Probes(usize),
     TrackElements(usize),
     TrackEnds(TrackEnds),
     TrackExtent(TrackExtent),
@@ -123,7 +125,7 @@ pub enum IntegerValue {
 
 /// The Integer value `value` of parameter `p`, or why it is refused. The ranges the model checks
 /// in `Config::validate` (track.elements, wheel.flat.axle) are checked there; here only the codes,
-/// the number of vehicles with outputs and what fits a usize.
+/// the numbers of vehicles and probes with outputs and what fits a usize.
 pub fn integer_value(p: IntegerParameter, value: i32) -> Result<IntegerValue, String> {
     let refused = |name: &str, expected: &str| format!("{name} = {value}: expected {expected}");
     Ok(match p {
@@ -136,6 +138,13 @@ pub fn integer_value(p: IntegerParameter, value: i32) -> Result<IntegerValue, St
                 return Err(refused("vehicles", &expected));
             }
             IntegerValue::Vehicles(value as usize)
+        }
+        IntegerParameter::Probes => {
+            if !(1..=MAX_PROBES as i32).contains(&value) {
+                let expected = format!("1..={MAX_PROBES} (the FMU has outputs for {MAX_PROBES} probes)");
+                return Err(refused("probes", &expected));
+            }
+            IntegerValue::Probes(value as usize)
         }
         IntegerParameter::TrackElements => IntegerValue::TrackElements(
             usize::try_from(value).map_err(|_| refused("track.elements", "a number of elements >= 2"))?,
@@ -210,6 +219,7 @@ pub fn set_integer_parameter(c: &mut Config, value: IntegerValue) {
     match value {
         IntegerValue::Contact(contact) => c.contact = contact,
         IntegerValue::Vehicles(n) => c.vehicles = n,
+        IntegerValue::Probes(n) => c.probes.count = n,
         IntegerValue::TrackElements(n) => c.track.elements = n,
         IntegerValue::TrackEnds(ends) => c.track.ends = ends,
         IntegerValue::TrackExtent(extent) => c.track.extent = extent,

@@ -1,13 +1,14 @@
 //! Small helpers to set up and drive `traintrack::model::Simulation` for the oracle tests.
 
 use traintrack::model::numerics::banded::{BandLdlt, SymBand};
+use traintrack::model::Probes;
 use traintrack::model::{Config, ContactModel, Simulation, SolverKind, SolverSettings, TrackConfig};
 
 /// Bare track (no vehicles), the given mesh, paper track data, default everything else.
 pub fn bare_track(length: f64, elements: usize) -> Config {
     let mut c = Config {
         vehicles: 0,
-        probes: [length / 4.0, length / 2.0, 3.0 * length / 4.0],
+        probes: Probes::at(&[length / 4.0, length / 2.0, 3.0 * length / 4.0]),
         ..Config::default()
     };
     c.track.length = length;
@@ -55,7 +56,7 @@ pub fn short_track(contact: ContactModel, method: SolverKind) -> Config {
             elements: 80,
             ..Default::default()
         },
-        probes: [10.0, 20.0, 30.0],
+        probes: Probes::at(&[10.0, 20.0, 30.0]),
         ..Default::default()
     }
 }
