@@ -182,6 +182,20 @@ fn probes_through_the_fmi() {
                 "probe {i} reads the loaded rail"
             );
         }
+        // A crafted state (checksum and all) with a count no setter gives is refused.
+        let bytes = serialized_state(c);
+        let count = b"\"probes\":{\"count\":16";
+        let at = bytes
+            .windows(count.len())
+            .position(|w| w == count)
+            .expect("the state holds the count");
+        for (bad, shown) in [(b"0 ", "0"), (b"17", "17")] {
+            let crafted = crafted(&bytes, at + count.len() - 2, bad);
+            assert_eq!(deserialize_and_set(c, &crafted), Fmi2Status::Error);
+            let message = format!("reads {shown} probes");
+            assert!(log.contains("logStatusError", &[&message, "1..=16"]), "{}", log.dump());
+        }
+        assert_eq!(deserialize_and_set(c, &bytes), Fmi2Status::Ok);
         fmi2FreeInstance(c);
     }
 }

@@ -2,7 +2,7 @@
 //! restored or deserialized one must pass (its bytes may be crafted even with a valid checksum).
 
 use super::run::Run;
-use crate::model::config::MAX_VEHICLES;
+use crate::model::config::{MAX_PROBES, MAX_VEHICLES};
 use crate::model::inputs;
 use crate::model::irregularity::ProfilePoints;
 use crate::model::track::RouteTable;
@@ -62,6 +62,12 @@ fn check_fmu_config(config: &Config) -> Result<(), String> {
         return Err(
             "the state holds solver settings the FMU does not expose (only solver.dt and solver.method)".into(),
         );
+    }
+    if !(1..=MAX_PROBES).contains(&config.probes.count) {
+        return Err(format!(
+            "the state reads {} probes; the FMU has 1..={MAX_PROBES}",
+            config.probes.count
+        ));
     }
     if config.vehicles > MAX_VEHICLES {
         return Err(format!(
