@@ -227,6 +227,55 @@ fn a_standing_train_over_a_void_is_the_independent_static_solve_with_its_closing
     }
 }
 
+/// The standing train over voids under the rigid and the nonlinear Hertz laws: statically each
+/// axle presses with its load Q whatever the law, so the track is the dense static solve's (the
+/// same active set, to round-off), and each wheel rests on the rail with P = 0: z_w = w under the
+/// wheel (model.md 3 measures the wheels' compression from the static one, delta0 = (Q/C_H)^(2/3)
+/// for the nonlinear law) and R = Q.
+#[test]
+fn a_standing_train_over_a_void_under_the_rigid_and_nonlinear_laws_is_the_static_solve() {
+    for contact in [ContactModel::Rigid, ContactModel::NonlinearHertz] {
+        for (first, last, g) in [(12, 12, 2e-4), (11, 13, 3e-4), (10, 14, 1.2e-3)] {
+            let path = route_file(&format!("standing-{contact:?}-{first}-{g}"), &voids(first, last, g));
+            let c = Config {
+                contact,
+                ..standing(20, 12, &path)
+            };
+            let sim = new_sim(&c);
+            let q = c.axle_load();
+            let loads = [(2 * 12 + 1, q), (2 * 8 + 1, q)];
+            let voided: Vec<(usize, f64)> = (first..=last).map(|i| (i, g)).collect();
+            let (w, z, bears) = dense_equilibrium(&c, &loads, &voided);
+            let scale = w.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+            let mut worst = 0.0_f64;
+            for i in 0..20 {
+                worst = worst.max((sim.sleeper_near(sleeper_x(i)).z - z[i]).abs() / scale);
+                worst = worst.max((sim.track_point(sleeper_x(i)).w - w[2 * i + 1]).abs() / scale);
+            }
+            let (_, fmu_bears) = sim.system().voids.as_ref().expect("the route voids sleepers");
+            assert_eq!(fmu_bears, &bears, "{contact:?}: the same layers bear (gap {g})");
+            let (mut wheel, mut force) = (0.0_f64, 0.0_f64);
+            for (j, sleeper) in [(0, 12), (1, 8)] {
+                let wheelset = sim.wheelset(0, j);
+                wheel = wheel.max((wheelset.z - w[2 * sleeper + 1]).abs() / scale);
+                force = force.max((wheelset.r - q).abs() / q);
+                assert!(wheelset.in_contact, "{contact:?}: axle {}", j + 1);
+            }
+            common::report_value(
+                &format!("void standing {contact:?} {first}..={last} gap {g}"),
+                "max |FMU - dense| / peak w (track and wheels)",
+                worst.max(wheel),
+            );
+            // Measured at most 1.8e-14 (track and wheels) and 1.7e-14 for |R - Q| / Q, both laws.
+            assert!(
+                worst < 1e-12 && wheel < 1e-12 && force < 1e-12,
+                "{contact:?} {first}..={last} gap {g}: {worst:e} {wheel:e} {force:e}"
+            );
+            std::fs::remove_file(path).unwrap();
+        }
+    }
+}
+
 fn bits(sim: &Simulation) -> Vec<u64> {
     let s = sim.state();
     [&s.q, &s.qd, &s.x, &s.xd, &s.p]
@@ -322,45 +371,73 @@ fn a_gap_larger_than_any_deflection_is_the_layer_removed() {
 #[test]
 fn a_train_over_a_void_keeps_the_closing_condition_and_both_solvers_agree() {
     for support in [Support::TwoLayer, Support::ThreeLayer] {
-        let path = route_file(&format!("passing-{support:?}"), &voids(52, 53, 5e-4));
-        let mut sims = [SolverKind::Fast, SolverKind::Reference]
-            .map(|m| new_sim(&passing(support, &path, m, ContactModel::OneWayHertz)));
-        let q = sims[0].config().axle_load();
-        let (mut closed_seen, mut reopened, mut worst_p) = (false, false, 0.0_f64);
-        for step in 0..2500 {
-            for sim in &mut sims {
-                sim.step(1e-4).unwrap();
-            }
-            let sim = &sims[0];
-            let (voids, bearing) = sim.system().voids.as_ref().unwrap();
-            // The layers the step was solved with are those its end state closes: never lagged.
-            let mut now = vec![false; bearing.len()];
-            voids.bearing(&sim.state().q, &sim.state().qd, &mut now);
-            assert_eq!(&now, bearing, "step {step}");
-            for (v, &bears) in bearing.iter().enumerate() {
-                let (force, open) = voids.force_and_gap(v, &sim.state().q, &sim.state().qd);
-                assert!(
-                    force >= 0.0 && open >= 0.0 && (force == 0.0 || open == 0.0),
-                    "step {step}"
-                );
-                if bears {
-                    assert_eq!(open, 0.0, "a bearing layer has no open gap (step {step})");
-                }
-                closed_seen |= bears;
-                reopened |= closed_seen && !bears;
-            }
-            worst_p = worst_p.max((sims[0].wheelset(0, 0).p - sims[1].wheelset(0, 0).p).abs() / q);
-        }
-        assert!(closed_seen && reopened, "{support:?}: the void closed and opened again");
-        common::report_value(
-            &format!("void passing fast vs reference {support:?}"),
-            "max |dP| / Q",
-            worst_p,
-        );
+        let worst_p = passing_over_voids(support, ContactModel::OneWayHertz);
         // Measured 5e-15 on both supports.
         assert!(worst_p < 5e-13, "{support:?}: {worst_p:e}");
-        std::fs::remove_file(path).unwrap();
     }
+}
+
+/// The same passage under the rigid law (the wheel on the rail, a constraint; with lift-off) and
+/// the nonlinear Hertz law (one-way, its Newton tangent iterated with the voids' bearing set).
+#[test]
+fn a_train_over_a_void_under_the_rigid_and_nonlinear_laws_keeps_the_closing_condition_and_both_solvers_agree() {
+    for contact in [ContactModel::Rigid, ContactModel::NonlinearHertz] {
+        for support in [Support::TwoLayer, Support::ThreeLayer] {
+            let worst_p = passing_over_voids(support, contact);
+            // Measured 6.4e-14 (rigid) and 9.9e-13 (nonlinear: the Newton iteration's tolerance).
+            let tolerance = match contact {
+                ContactModel::Rigid => 5e-12,
+                ContactModel::NonlinearHertz => 5e-11,
+                ContactModel::TwoWayHertz | ContactModel::OneWayHertz => unreachable!("not this test's"),
+            };
+            assert!(worst_p < tolerance, "{contact:?} {support:?}: {worst_p:e}");
+        }
+    }
+}
+
+/// The vehicle of [`passing`] over sleepers 52 and 53 voided by 0.5 mm with the fast and the
+/// reference solver: the closing condition after every step, the layers seen closing and opening
+/// again, and the largest difference of the front wheel's P between the solvers, / Q.
+fn passing_over_voids(support: Support, contact: ContactModel) -> f64 {
+    let path = route_file(&format!("passing-{support:?}-{contact:?}"), &voids(52, 53, 5e-4));
+    let mut sims = [SolverKind::Fast, SolverKind::Reference].map(|m| new_sim(&passing(support, &path, m, contact)));
+    let q = sims[0].config().axle_load();
+    let (mut closed_seen, mut reopened, mut worst_p) = (false, false, 0.0_f64);
+    for step in 0..2500 {
+        for sim in &mut sims {
+            sim.step(1e-4).unwrap();
+        }
+        let sim = &sims[0];
+        let (voids, bearing) = sim.system().voids.as_ref().unwrap();
+        // The layers the step was solved with are those its end state closes: never lagged.
+        let mut now = vec![false; bearing.len()];
+        voids.bearing(&sim.state().q, &sim.state().qd, &mut now);
+        assert_eq!(&now, bearing, "step {step}");
+        for (v, &bears) in bearing.iter().enumerate() {
+            let (force, open) = voids.force_and_gap(v, &sim.state().q, &sim.state().qd);
+            assert!(
+                force >= 0.0 && open >= 0.0 && (force == 0.0 || open == 0.0),
+                "step {step}"
+            );
+            if bears {
+                assert_eq!(open, 0.0, "a bearing layer has no open gap (step {step})");
+            }
+            closed_seen |= bears;
+            reopened |= closed_seen && !bears;
+        }
+        worst_p = worst_p.max((sims[0].wheelset(0, 0).p - sims[1].wheelset(0, 0).p).abs() / q);
+    }
+    assert!(
+        closed_seen && reopened,
+        "{support:?} {contact:?}: the void closed and opened again"
+    );
+    common::report_value(
+        &format!("void passing fast vs reference {support:?} {contact:?}"),
+        "max |dP| / Q",
+        worst_p,
+    );
+    std::fs::remove_file(path).unwrap();
+    worst_p
 }
 
 /// A state taken while the train is over the void, restored into a fresh simulation, continues
