@@ -7,6 +7,11 @@ use traintrack::traintrack::{Binding, IntegerVariable, RealVariable, StringVaria
 /// train.x0 is a position too, but within 1e8 m of the route's origin (issue 27).
 const ANY_POSITION: [&str; 2] = ["rail.dip.x", "rail.joint.x"];
 
+/// The positions of probes 4..16, which the default `probes` = 3 does not read (nor check).
+fn unread_probe(name: &str) -> bool {
+    (4..=16).any(|i| name == format!("probe[{i}].x"))
+}
+
 fn parameters(var_type: VarType) -> Vec<(u32, &'static str)> {
     VARIABLES
         .iter()
@@ -56,6 +61,7 @@ fn each_integer_parameter_writes_and_reads_its_own_field() {
         | "wheel.flat.kind" | "track.rail" => 2,
         "track.sleeper.elements" => 4,
         "vehicles" | "rail.psd" => 3,
+        "probes" => 5,
         "track.elements" => 123,
         "rail.psd.seed" => 77,
         other => panic!("no test value for Integer parameter {other}"),
@@ -75,7 +81,8 @@ fn each_integer_parameter_writes_and_reads_its_own_field() {
 }
 
 /// A value out of range is refused at initialization with the parameter's FMU name. Only
-/// positions along the route accept any finite number (and a seed any integer).
+/// positions along the route accept any finite number (and a seed any integer), and the positions
+/// of probes beyond `probes`, which are not read.
 #[test]
 fn validation_messages_name_the_fmu_variable() {
     let mut refused = 0;
@@ -83,14 +90,17 @@ fn validation_messages_name_the_fmu_variable() {
         let mut model = TrainTrack::new();
         model.set_real(vr, -1e9, Phase::Instantiated).unwrap();
         match model.exit_initialization() {
-            Ok(()) => assert!(ANY_POSITION.contains(&name), "{name} = -1e9 was accepted"),
+            Ok(()) => assert!(
+                ANY_POSITION.contains(&name) || unread_probe(name),
+                "{name} = -1e9 was accepted"
+            ),
             Err(message) => {
                 assert!(message.starts_with(&format!("invalid {name} = ")), "{name}: {message}");
                 refused += 1;
             }
         }
     }
-    assert_eq!(refused, parameters(VarType::Real).len() - ANY_POSITION.len());
+    assert_eq!(refused, parameters(VarType::Real).len() - ANY_POSITION.len() - 13);
     for (vr, name) in parameters(VarType::Integer)
         .into_iter()
         .filter(|(_, name)| *name != "rail.psd.seed")
