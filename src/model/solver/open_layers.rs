@@ -272,6 +272,7 @@ impl OpenLayers {
 #[cfg(test)]
 mod tests {
     use super::super::fast::{Band, FastStepper};
+    use crate::model::config::Probes;
     use crate::model::contact::ContactSet;
     use crate::model::numerics::newmark::Newmark;
     use crate::model::state::State;
@@ -303,7 +304,7 @@ mod tests {
                 route: route.to_string(),
                 ..Default::default()
             },
-            probes: [10.0, 30.0, 50.0],
+            probes: Probes::at(&[10.0, 30.0, 50.0]),
             ..Default::default()
         };
         c.rail.dip_depth = 1e-3;
