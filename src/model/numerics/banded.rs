@@ -5,7 +5,9 @@
 use serde::{Deserialize, Serialize};
 
 mod chunked;
+mod repeat;
 use chunked::Chunks;
+use repeat::Repeats;
 
 /// Half-bandwidth of the Hermite beam: DOF i couples with DOFs i-3..=i+3.
 pub const HALF_BAND: usize = 3;
@@ -374,6 +376,8 @@ pub struct BandLdlt {
     inv_diag: Vec<f64>,
     /// The beam's rows split for interleaved recurrences ([`Self::interleaved`]); none: one chain.
     chunks: Option<Chunks>,
+    /// Where the rows repeat with the track's period ([`Self::factor_periodic`]).
+    repeats: Repeats,
 }
 
 /// The factorization met a pivot that is not positive: the matrix is not positive definite.
@@ -385,42 +389,27 @@ pub struct NotPositiveDefinite {
 
 impl BandLdlt {
     pub fn factor(a: &SymBand) -> Result<Self, NotPositiveDefinite> {
-        let n = a.dim();
-        let hb = a.half_band;
-        let w = hb + 1;
-        let mut lower = vec![0.0; n * w];
-        let mut diag = vec![0.0; n];
-        for j in 0..n {
-            let mut d = a.get(j, j);
-            for m in 1..=hb.min(j) {
-                d -= lower[j * w + m] * lower[j * w + m] * diag[j - m];
-            }
-            if !(d > 0.0 && d.is_finite()) {
-                return Err(NotPositiveDefinite { row: j, pivot: d });
-            }
-            diag[j] = d;
-            for i in j + 1..=(j + hb).min(n - 1) {
-                // L[i][j] = (A[i][j] - sum_k L[i][k] L[j][k] D[k]) / D[j], k < j within the band of i.
-                let mut s = a.get(i, j);
-                for k in i.saturating_sub(hb)..j {
-                    s -= lower[i * w + i - k] * lower[j * w + j - k] * diag[k];
-                }
-                lower[i * w + i - j] = s / d;
-            }
-        }
+        Self::factor_periodic(a, 0)
+    }
+
+    fn from_rows(half_band: usize, rows: repeat::Rows) -> Self {
+        let (n, w) = (rows.diag.len(), half_band + 1);
+        let lower = rows.lower;
         let mut below = vec![0.0; n * w];
-        for i in 0..n {
-            for m in 1..=hb.min(n - 1 - i) {
-                below[i * w + m] = lower[(i + m) * w + m];
+        for m in 1..=half_band.min(n.saturating_sub(1)) {
+            // below[i][m] = L[i + m][i] = lower[i + m][m] for i + m < n.
+            for (to, from) in below.chunks_exact_mut(w).zip(lower[m * w..].chunks_exact(w)) {
+                to[m] = from[m];
             }
         }
-        Ok(Self {
-            half_band: hb,
+        Self {
+            half_band,
             lower,
             below,
-            inv_diag: diag.iter().map(|d| 1.0 / d).collect(),
+            inv_diag: rows.diag.iter().map(|d| 1.0 / d).collect(),
             chunks: None,
-        })
+            repeats: rows.repeats,
+        }
     }
 
     /// The same factor, solving the beam's half-band by interleaved chunks that start `warm` rows
@@ -561,6 +550,65 @@ impl BandLdlt {
         }
     }
 
+    /// Solves A x = b for [`INVERSE_BLOCK`] right-hand sides side by side (one per lane of x): in
+    /// each lane the operations of [`Self::solve_in_place`]'s one chain, in its order (not its
+    /// interleaved chunks), so each lane's result is that solve's bit for bit.
+    pub fn solve_lanes(&self, x: &mut [[f64; INVERSE_BLOCK]]) {
+        let (n, hb) = (self.dim(), self.half_band);
+        assert_eq!(x.len(), n, "banded solve: {n} unknowns, right-hand side of {}", x.len());
+        if n <= hb {
+            for lane in 0..INVERSE_BLOCK {
+                let mut column: Vec<f64> = x.iter().map(|v| v[lane]).collect();
+                self.solve_small(&mut column);
+                for (v, c) in x.iter_mut().zip(column) {
+                    v[lane] = c;
+                }
+            }
+            return;
+        }
+        // Each call inlined with its half-band a constant, so that the loops over it unroll.
+        match hb {
+            HALF_BAND => self.solve_lanes_with(HALF_BAND, x),
+            4 => self.solve_lanes_with(4, x),
+            5 => self.solve_lanes_with(5, x),
+            6 => self.solve_lanes_with(6, x),
+            _ => self.solve_lanes_with(hb, x),
+        }
+    }
+
+    #[inline(always)]
+    fn solve_lanes_with(&self, hb: usize, x: &mut [[f64; INVERSE_BLOCK]]) {
+        let (n, w) = (self.dim(), hb + 1);
+        let (l, b, inv) = (&self.lower, &self.below, &self.inv_diag);
+        for i in 1..n {
+            let r = &l[i * w..(i + 1) * w];
+            let mut v = x[i];
+            if hb == HALF_BAND && i == 2 {
+                // solve_beam's third row subtracts the sum of its two terms.
+                for (vc, (x0, x1)) in v.iter_mut().zip(x[0].iter().zip(&x[1])) {
+                    *vc -= r[2] * x0 + r[1] * x1;
+                }
+            } else {
+                for m in (1..=hb.min(i)).rev() {
+                    for (vc, xm) in v.iter_mut().zip(&x[i - m]) {
+                        *vc -= r[m] * xm;
+                    }
+                }
+            }
+            x[i] = v;
+        }
+        for i in (0..n).rev() {
+            let r = &b[i * w..(i + 1) * w];
+            let mut v = x[i].map(|y| y * inv[i]);
+            for m in (1..=hb.min(n - 1 - i)).rev() {
+                for (vc, xm) in v.iter_mut().zip(&x[i + m]) {
+                    *vc -= r[m] * xm;
+                }
+            }
+            x[i] = v;
+        }
+    }
+
     /// The same recurrences for a matrix no larger than the half-bandwidth.
     fn solve_small(&self, x: &mut [f64]) {
         let n = self.dim();
@@ -639,11 +687,30 @@ impl BandLdlt {
     /// decayed below the tolerance the width was chosen for, so the truncation changes no stored
     /// entry by more than about that tolerance of its column's peak. Each row's values depend on
     /// its block alone, not on which rows were asked for before. No allocation.
+    ///
+    /// Where the factor repeats with the track's period around the block, the block's rows are
+    /// those of the block a whole number of periods before it, bit for bit: they are copied from
+    /// it (computed first if it is not yet), so a uniform stretch costs one period's blocks.
     pub fn fill_inverse_rows(&self, band: &mut InverseBand, j: usize) {
         let block = j / INVERSE_BLOCK;
         if band.filled.get(block).is_none_or(|&f| f) {
             return;
         }
+        let start = block * INVERSE_BLOCK;
+        let Some(source) = self.repeats.source_block(start, band.width) else {
+            return self.solve_inverse_block(band, block);
+        };
+        if !band.filled[source / INVERSE_BLOCK] {
+            self.solve_inverse_block(band, source / INVERSE_BLOCK);
+        }
+        let stride = 2 * band.width + 1;
+        band.rows
+            .copy_within(source * stride..(source + INVERSE_BLOCK) * stride, start * stride);
+        band.filled[block] = true;
+    }
+
+    /// The rows of block `block` of an on-demand band, solved (see [`Self::fill_inverse_rows`]).
+    fn solve_inverse_block(&self, band: &mut InverseBand, block: usize) {
         let (n, hb, width) = (self.dim(), self.half_band, band.width);
         let w = hb + 1;
         let start = block * INVERSE_BLOCK;

@@ -24,7 +24,7 @@
 
 use super::{SetupError, StepFailure};
 use crate::model::contact::{ContactSet, Coupling, Matrix4, RailUnderWheels, VehiclePrediction, VehicleStep};
-use crate::model::numerics::banded::{BandLdlt, InverseBand};
+use crate::model::numerics::banded::{BandLdlt, InverseBand, INVERSE_BLOCK};
 use crate::model::numerics::banded_lu::BandedLu;
 use crate::model::numerics::newmark::Newmark;
 use crate::model::rail::{AtWheel, RailMotion};
@@ -519,9 +519,11 @@ fn factor_and_band(
     settings: &SolverSettings,
 ) -> Result<(BandLdlt, usize, usize), SetupError> {
     let a = sys.matrices.effective(nm, &sys.track.free);
-    let factor = BandLdlt::factor(&a).map_err(|e| SetupError::TrackNotPositiveDefinite {
-        dof: e.row,
-        pivot: e.pivot,
+    let factor = BandLdlt::factor_periodic(&a, sys.track.dofs_per_period()).map_err(|e| {
+        SetupError::TrackNotPositiveDefinite {
+            dof: e.row,
+            pivot: e.pivot,
+        }
     })?;
     let width = decay_width(&factor, &sys.track, settings.inverse_tolerance);
     let bytes = factor
@@ -586,32 +588,38 @@ fn inverse_times_shape(inverse: &InverseBand, l: &Shape, k: &Shape) -> [f64; 4] 
 
 /// Distance (in DOFs) beyond which every column of A⁻¹ has decayed below `tolerance` of its
 /// peak, probed at both ends and the middle of the track (there at every DOF of one period when
-/// a period holds more than one node's: rail, sleeper and ballast DOFs decay differently).
+/// a period holds more than one node's: rail, sleeper and ballast DOFs decay differently). The
+/// probes' columns are solved side by side, each as one solve of its own.
 fn decay_width(factor: &BandLdlt, track: &Track, tolerance: f64) -> usize {
     let (n, free) = (factor.dim(), &track.free);
     let first = free.iter().position(|&f| f).unwrap_or(0);
     let last = free.iter().rposition(|&f| f).unwrap_or(n - 1);
-    let mut width = 0;
-    let mut column = vec![0.0; n];
     let period = track.dofs_per_period();
     let middle = if period > 2 {
         n / 2..(n / 2 + period).min(n)
     } else {
         n / 2..n / 2 + 1
     };
-    for probe in [first, last].into_iter().chain(middle) {
-        column.fill(0.0);
-        column[probe] = 1.0;
-        factor.solve_in_place(&mut column);
-        let peak = column.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
-        let reach = column
-            .iter()
-            .enumerate()
-            .filter(|(_, x)| x.abs() > tolerance * peak)
-            .map(|(i, _)| i.abs_diff(probe))
-            .max()
-            .unwrap_or(0);
-        width = width.max(reach);
+    let probes: Vec<usize> = [first, last].into_iter().chain(middle).collect();
+    let mut width = 0;
+    let mut columns = vec![[0.0; INVERSE_BLOCK]; n];
+    for group in probes.chunks(INVERSE_BLOCK) {
+        columns.fill([0.0; INVERSE_BLOCK]);
+        for (lane, &probe) in group.iter().enumerate() {
+            columns[probe][lane] = 1.0;
+        }
+        factor.solve_lanes(&mut columns);
+        for (lane, &probe) in group.iter().enumerate() {
+            let peak = columns.iter().fold(0.0_f64, |m, x| m.max(x[lane].abs()));
+            let reach = columns
+                .iter()
+                .enumerate()
+                .filter(|(_, x)| x[lane].abs() > tolerance * peak)
+                .map(|(i, _)| i.abs_diff(probe))
+                .max()
+                .unwrap_or(0);
+            width = width.max(reach);
+        }
     }
     width + 4
 }
@@ -665,5 +673,103 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// The step matrix factored once per period (its repeated rows copied) against every row
+    /// computed, on the paper's section, the 8-car window on the three supports and the
+    /// Timoshenko rail, at dt and at a shortened step: the same solves and the same on-demand
+    /// rows of A⁻¹ bit for bit, with most rows copied; and the width's probes solved side by side
+    /// give the width of one solve per probe.
+    #[test]
+    fn the_factor_and_rows_computed_once_per_period_are_the_full_ones_bit_for_bit() {
+        use crate::model::track::{Rail, Support};
+        let window = |support, rail| {
+            let mut c = Config {
+                vehicles: 8,
+                ..Config::default()
+            };
+            c.track.extent = TrackExtent::Endless;
+            (c.track.support, c.track.rail) = (support, rail);
+            c
+        };
+        let cases = [
+            Config::default(),
+            window(Support::Continuous, Rail::EulerBernoulli),
+            window(Support::ThreeLayer, Rail::EulerBernoulli),
+            window(Support::TwoLayer, Rail::Timoshenko),
+        ];
+        for config in &cases {
+            let sys = System::new(config).unwrap();
+            for h in [1e-4, 0.37e-4] {
+                let nm = Newmark::new(h);
+                let a = sys.matrices.effective(&nm, &sys.track.free);
+                let n = a.dim();
+                let periodic = BandLdlt::factor_periodic(&a, sys.track.dofs_per_period()).unwrap();
+                let every_row = BandLdlt::factor(&a).unwrap();
+                let label = format!("{:?} {:?} {n} DOFs, h = {h}", config.track.support, config.track.rail);
+                assert_eq!(every_row.copied_rows(), 0);
+                assert!(
+                    periodic.copied_rows() > n / 2,
+                    "{label}: {} rows copied",
+                    periodic.copied_rows()
+                );
+                for probe in [0, n / 3, n - 1] {
+                    let mut b: Vec<f64> = (0..n).map(|i| (0.37 * i as f64).sin()).collect();
+                    b[probe] += 1e3;
+                    let mut other = b.clone();
+                    periodic.solve_in_place(&mut b);
+                    every_row.solve_in_place(&mut other);
+                    assert!(b.iter().zip(&other).all(|(x, y)| x.to_bits() == y.to_bits()), "{label}");
+                }
+                let width = decay_width(&periodic, &sys.track, config.solver.inverse_tolerance);
+                assert_eq!(
+                    width,
+                    scalar_decay_width(&every_row, &sys.track, config.solver.inverse_tolerance)
+                );
+                let (mut rows, mut full) = (periodic.inverse_on_demand(width), every_row.inverse_on_demand(width));
+                for j in (0..n).rev() {
+                    periodic.fill_inverse_rows(&mut rows, j);
+                    every_row.fill_inverse_rows(&mut full, j);
+                }
+                for j in 0..n {
+                    let same = rows
+                        .column(j)
+                        .1
+                        .iter()
+                        .zip(full.column(j).1)
+                        .all(|(x, y)| x.to_bits() == y.to_bits());
+                    assert!(same, "{label}: row {j} of A⁻¹");
+                }
+            }
+        }
+    }
+
+    /// decay_width as one solve per probe.
+    fn scalar_decay_width(factor: &BandLdlt, track: &Track, tolerance: f64) -> usize {
+        let (n, free) = (factor.dim(), &track.free);
+        let first = free.iter().position(|&f| f).unwrap_or(0);
+        let last = free.iter().rposition(|&f| f).unwrap_or(n - 1);
+        let period = track.dofs_per_period();
+        let middle = if period > 2 {
+            n / 2..(n / 2 + period).min(n)
+        } else {
+            n / 2..n / 2 + 1
+        };
+        let mut width = 0;
+        for probe in [first, last].into_iter().chain(middle) {
+            let mut column = vec![0.0; n];
+            column[probe] = 1.0;
+            factor.solve_in_place(&mut column);
+            let peak = column.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+            let reach = column
+                .iter()
+                .enumerate()
+                .filter(|(_, x)| x.abs() > tolerance * peak)
+                .map(|(i, _)| i.abs_diff(probe))
+                .max()
+                .unwrap_or(0);
+            width = width.max(reach);
+        }
+        width + 4
     }
 }
