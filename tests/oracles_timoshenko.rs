@@ -205,28 +205,62 @@ fn static_point_load_matches_the_timoshenko_beam_on_a_winkler_foundation() {
     let rate = coarse / fine;
     assert!((3.0..5.0).contains(&rate), "h² convergence: error ratio {rate}");
 
-    // Inside an element the deflection under the load misses the element's own response with its
-    // nodes held, which for a Timoshenko beam is dominated by shear: the clamped-clamped span h under F
-    // at h / 2 deflects by F h / (4 kGA) in shear plus F h³ / (192 EI) in bending. The interpolation
-    // cannot hold the kink F / kGA of w' under the load, so this error is O(h), not Hermite's O(h³):
-    // it is the element passing a moving wheel feels on this rail (docs/track.md). Measured at
-    // 200 x 4 elements: w(50 + h / 2) short of the closed form by 1.03 % of w0, 0.94 of the bubble.
-    let h = c.track.length / (4 * c.track.elements) as f64;
-    let (sim, q) = static_deflection(&c, 50.0 + 0.5 * h, load);
-    let mid = sim.system().track.shape_at(50.0 + 0.5 * h).unwrap().interpolate(&q);
-    let bubble = load * h / (4.0 * c.track.rail_shear) + load * h.powi(3) / (192.0 * ei);
-    let missing = w0 - mid;
-    report_value(
-        "Timoshenko static point load mid-element",
-        "(w0 - w(h / 2)) / w0",
-        missing / w0,
+    // Inside an element the nodal interpolation misses the element's own response with its nodes
+    // held, which for a Timoshenko beam is dominated by shear: the clamped-clamped span h under F at
+    // h / 2 deflects by F h / (4 kGA) in shear plus F h³ / (192 EI) in bending. The interpolation
+    // cannot hold the kink F / kGA of w' under the load, so the shear part is O(h), not Hermite's
+    // O(h³). A wheel sees the shear part in series with its contact (Shape::shear_flexibility;
+    // docs/track.md), and with it the deflection under the load is the closed form's to O(h²)
+    // anywhere in the element: what is left is the foundation inside the element, whose reaction the
+    // element's constant shear cannot hold (about k h² / (8 kGA) of w0), and the bending part the
+    // Hermite rail misses too. Measured at mid-element: without it -1.03 % of w0 (0.94 of the
+    // bubble); with it +0.052 % at 200 x 4 elements and +0.015 % at 400 x 4.
+    let under_mid_element = |elements: usize| {
+        let mut c = c.clone();
+        c.track.elements = elements;
+        let h = c.track.length / (4 * elements) as f64;
+        let x = 50.0 + 0.5 * h;
+        let (sim, q) = static_deflection(&c, x, load);
+        let s = sim.system().track.shape_at(x).unwrap();
+        let shear = load * h / (4.0 * c.track.rail_shear);
+        (
+            s.interpolate(&q),
+            s.shear_flexibility * load,
+            shear,
+            shear + load * h.powi(3) / (192.0 * ei),
+        )
+    };
+    let (nodal, own, shear, bubble) = under_mid_element(200);
+    assert!(
+        (own / shear - 1.0).abs() < 1e-9,
+        "shear flexibility {own:e} vs F h / 4 kGA {shear:e}"
     );
+    let missing = w0 - nodal;
     report_value(
-        "Timoshenko static point load mid-element",
+        "Timoshenko static point load mid-element, nodal interpolation alone",
         "(w0 - w(h / 2)) / element bubble",
         missing / bubble,
     );
     assert!((missing / bubble - 1.0).abs() < 0.1, "{missing:e} vs bubble {bubble:e}");
+    let corrected = |elements: usize| {
+        let (nodal, own, _, _) = under_mid_element(elements);
+        100.0 * ((nodal + own) / w0 - 1.0)
+    };
+    let (coarse, fine) = (corrected(200), corrected(400));
+    report(
+        "Timoshenko static point load mid-element, with the element's own flexibility (200 x 4)",
+        coarse,
+    );
+    report(
+        "Timoshenko static point load mid-element, with the element's own flexibility (400 x 4)",
+        fine,
+    );
+    assert!(coarse.abs() < 0.2, "200 elements: {coarse} %");
+    let rate = coarse / fine;
+    assert!(
+        (3.0..5.0).contains(&rate),
+        "h² convergence mid-element: error ratio {rate}"
+    );
 
     // Shear adds 5.6 % to the Euler-Bernoulli deflection F beta / 2k on this foundation.
     let eb = load * (k / (4.0 * ei)).powf(0.25) / (2.0 * k);
@@ -280,4 +314,82 @@ fn fast_equals_reference_on_every_support_and_law() {
     let mut endless = timoshenko(dip_run(Support::ThreeLayer));
     endless.track.extent = TrackExtent::Endless;
     assert_fast_equals_reference_in_window(&endless, 3000, 5.0, "Timoshenko rail, support 3");
+}
+
+/// One vehicle at 30 m/s on a continuous track of `elements` per 60 m (each split into 4), smooth
+/// rail, the two-way law: the RMS of axle 1's dynamic contact force about its mean over 0.1..0.4 s
+/// (the start is the static equilibrium, model.md 2d, so no entry transient). Physically zero.
+fn continuous_passing_rms(elements: usize) -> f64 {
+    let mut c = timoshenko(Config {
+        vehicles: 1,
+        speed: 30.0,
+        x0: 28.0,
+        probes: [10.0, 20.0, 30.0],
+        track: TrackConfig {
+            length: 72.0,
+            elements: elements * 6 / 5,
+            ..Default::default()
+        },
+        ..Default::default()
+    });
+    c.solver.dt = 1e-4;
+    let mut sim = new_sim(&c);
+    let mut p = Vec::new();
+    run_with(&mut sim, 0.4, |s| {
+        if s.time() > 0.1 {
+            p.push(s.state().p[0]);
+        }
+    });
+    let mean = p.iter().sum::<f64>() / p.len() as f64;
+    (p.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / p.len() as f64).sqrt()
+}
+
+/// The continuous track's "sleeper passing" on the Timoshenko rail is element passing at v / h: with
+/// the element's own flexibility in series with the contact it falls towards zero as the mesh is
+/// refined. Measured 77 / 32 / 16 N at 60 / 120 / 240 elements per 60 m, halving rates 2.4 and 2.1
+/// (without the element's shear flexibility 531 / 306 / 173 N, rates 1.7 and 1.8: the O(h) bubble
+/// at a frequency v / h).
+#[test]
+fn element_passing_on_the_continuous_track_falls_with_the_mesh() {
+    let rms: Vec<f64> = [60, 120, 240].into_iter().map(continuous_passing_rms).collect();
+    for (n, r) in [60, 120, 240].iter().zip(&rms) {
+        report_value(
+            &format!("Timoshenko element passing, continuous, 30 m/s, {n} x 4 elements per 60 m"),
+            "P RMS (N)",
+            *r,
+        );
+    }
+    for pair in rms.windows(2) {
+        let rate = pair[0] / pair[1];
+        assert!(rate > 1.9, "each halving of h must nearly halve it or more: {rms:?}");
+    }
+    assert!(rms[2] < 50.0, "{rms:?}");
+}
+
+/// A standing train on the Timoshenko rail, its axles inside elements, starts in equilibrium
+/// through the element's own flexibility (model.md 2d) and stays still, every law.
+#[test]
+fn a_standing_train_on_the_timoshenko_rail_stays_still() {
+    for contact in ContactModel::ALL {
+        let mut c = timoshenko(Config {
+            contact,
+            speed: 0.0,
+            vehicles: 2,
+            x0: 70.03,
+            ..Config::default()
+        });
+        c.solver.dt = 1e-4;
+        let mut sim = new_sim(&c);
+        let q = c.axle_load();
+        let mut largest = 0.0_f64;
+        run_with(&mut sim, 0.05, |s| {
+            largest = largest.max(s.state().p.iter().fold(0.0_f64, |m, p| m.max(p.abs())) / q);
+        });
+        report_value(
+            &format!("Timoshenko standing train, {contact:?}"),
+            "max |P| / Q",
+            largest,
+        );
+        assert!(largest < 1e-9, "{contact:?}: |P| reached {largest} Q");
+    }
 }

@@ -254,7 +254,10 @@ pub fn energy(sys: &System, s: &State) -> f64 {
         let w = track_point(sys, s, position).w;
         let r = sys.irregularity.under_axle(j, position).r;
         let q = sys.train.axle_load;
-        loads += sys.law.energy(s.x[Axle::new(j).dof()] - w - r, q) - q * w;
+        let law = sys
+            .law
+            .in_series(sys.track.shape_at(position - sys.origin(s.window_start)));
+        loads += law.energy(s.x[Axle::new(j).dof()] - w - r, q) - q * w;
     }
     for (shape, f) in sys.moving_loads(s.motion.x_front, sys.origin(s.window_start)) {
         loads -= f * shape.interpolate(&s.q);

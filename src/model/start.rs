@@ -124,13 +124,14 @@ fn static_equilibrium(sys: &System, contacts: &ContactSet, state: &mut State) {
         let rail = contact
             .shape
             .map_or(AtWheel::default(), |s| AtWheel::sample(&s, &state.q));
-        let delta = sys.law.compression_carrying(state.p[j], q_axle);
+        let law = sys.law.in_series(contact.shape);
+        let delta = law.compression_carrying(state.p[j], q_axle);
         let k = contact.axle.dof();
         state.x[k] = rail.value + contact.irregularity.w + delta;
         if sys.law.is_constraint() {
             state.xd[k] = speed * rail.slope + contact.irregularity.w_t;
         }
-        state.in_contact[j] = sys.law.touches(delta, q_axle);
+        state.in_contact[j] = law.touches(delta, q_axle);
     }
     for (iv, f) in forces.iter().enumerate() {
         let range = vehicle_dofs(iv);
@@ -168,7 +169,7 @@ fn initial_accelerations(sys: &System, contacts: &ContactSet, state: &mut State)
         for contact in &contacts.axles {
             let rail = contact.shape.map_or(0.0, |s| s.interpolate(&state.q)) + contact.irregularity.w;
             let delta = state.x[contact.axle.dof()] - rail;
-            state.p[contact.axle.index] = sys.law.force(delta, sys.train.axle_load);
+            state.p[contact.axle.index] = sys.law.in_series(contact.shape).force(delta, sys.train.axle_load);
         }
     }
     let mut mass = sys.matrices.inertia.clone();

@@ -200,7 +200,8 @@ impl State {
             if sys.law.is_constraint() {
                 worse(&mut misfit.gap, delta.abs(), j);
             } else {
-                worse(&mut misfit.force, (p - sys.law.force(delta, q)).abs() / q, j);
+                let law = sys.law.in_series(c.shape);
+                worse(&mut misfit.force, (p - law.force(delta, q)).abs() / q, j);
             }
             if sys.law.lifts_off() && self.in_contact[j] {
                 worse(&mut misfit.tension, -(q + p) / q, j);

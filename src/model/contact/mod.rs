@@ -240,6 +240,120 @@ impl ContactLaw {
     }
 }
 
+/// A law as a wheel on the compliant rail feels it: through the rail element's own flexibility f
+/// under the wheel in series (model.md 2f; the Timoshenko element's shear flexibility with its
+/// nodes held, [`Shape::shear_flexibility`]).
+/// The rail under the wheel is N q + f R, so the compression δ = V - N q - r that the solvers
+/// compute from the nodes is the law's own δ_c plus f R, R = Q + P(δ_c). With f = 0 (the
+/// Euler-Bernoulli rail, rigid ground, the constraint) every method is the law's own, bit for bit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InSeries {
+    pub law: ContactLaw,
+    /// f, m/N.
+    pub flexibility: f64,
+}
+
+impl InSeries {
+    /// The law's own compression δ_c at nodal compression δ: the root of δ_c + f R(δ_c) = δ.
+    /// A wheel off the rail (R = 0) has δ_c = δ, so contact and lift-off fall where the law's own do.
+    pub fn compression(self, delta: f64, q: f64) -> f64 {
+        let f = self.flexibility;
+        if f == 0.0 || !self.law.touches(delta, q) {
+            return delta;
+        }
+        match self.law {
+            ContactLaw::TwoWayHertz { kh } | ContactLaw::OneWayHertz { kh } => (delta - f * q) / (1.0 + kh * f),
+            ContactLaw::NonlinearHertz { ch } => {
+                // The squeeze x = δ0 + δ_c solves x + f C_H x^(3/2) = δ0 + δ: increasing and convex
+                // in x, so Newton from x = δ0 + δ (where the left side is too large) falls
+                // monotonically to the root.
+                let d0 = static_compression(ch, q);
+                let target = d0 + delta;
+                let mut x = target;
+                for _ in 0..SERIES_NEWTON_ITERATIONS {
+                    let root = x.sqrt();
+                    let step = (x + f * ch * x * root - target) / (1.0 + 1.5 * f * ch * root);
+                    x -= step;
+                    if step <= SERIES_TOLERANCE * x {
+                        break;
+                    }
+                }
+                x - d0
+            }
+            ContactLaw::Rigid => delta,
+        }
+    }
+
+    /// The dynamic force P at nodal compression δ.
+    pub fn force(self, delta: f64, q: f64) -> f64 {
+        self.law.force(self.compression(delta, q), q)
+    }
+
+    /// Whether a wheel at nodal compression δ touches the rail (where the law's own compression does).
+    pub fn touches(self, delta: f64, q: f64) -> bool {
+        self.law.touches(delta, q)
+    }
+
+    /// The series combination linearised at nodal compression δ: the law's tangent k at δ_c in
+    /// series with f, k / (1 + k f), and the offset that puts the linearised force on the law at δ.
+    pub fn spring(self, delta: f64, q: f64) -> Spring {
+        let f = self.flexibility;
+        if f == 0.0 {
+            return self.law.spring(delta, q);
+        }
+        let own = self.compression(delta, q);
+        let tangent = self.law.spring(own, q).stiffness;
+        let stiffness = tangent / (1.0 + tangent * f);
+        Spring {
+            stiffness,
+            offset: self.law.force(own, q) - stiffness * delta,
+        }
+    }
+
+    /// The nodal compression at which the wheel carries the dynamic force P: the law's own plus
+    /// f R (R = Q + P, none for a one-way law's wheel that carries nothing).
+    pub fn compression_carrying(self, p: f64, q: f64) -> f64 {
+        let own = self.law.compression_carrying(p, q);
+        if self.flexibility == 0.0 {
+            return own;
+        }
+        own + self.flexibility * (q + self.law.force(own, q))
+    }
+
+    /// Energy stored beyond the static state at nodal compression δ: the law's at δ_c, plus the
+    /// element's ½ f R² less its static ½ f Q² and less the work f (R - Q) Q of the axle load on
+    /// the extra deflection, = ½ f P² (the axle load's work on N q is the caller's).
+    pub fn energy(self, delta: f64, q: f64) -> f64 {
+        let f = self.flexibility;
+        if f == 0.0 {
+            return self.law.energy(delta, q);
+        }
+        let own = self.compression(delta, q);
+        let p = self.law.force(own, q);
+        self.law.energy(own, q) + 0.5 * f * p * p
+    }
+}
+
+/// Newton iterations and relative tolerance for the nonlinear law's series compression (quadratic
+/// convergence from a start within f R of the root: 3 to 5 iterations reach the tolerance).
+const SERIES_NEWTON_ITERATIONS: usize = 30;
+const SERIES_TOLERANCE: f64 = 1e-15;
+
+impl ContactLaw {
+    /// The law a wheel feels through the rail under it: in series with the rail element's own
+    /// flexibility there (none on rigid ground, and none for the constraint, which holds the wheel to
+    /// the rail's nodal interpolation N q: a flexibility in series would make it a spring).
+    pub fn in_series(self, shape: Option<Shape>) -> InSeries {
+        let flexibility = match self {
+            Self::Rigid => 0.0,
+            Self::TwoWayHertz { .. } | Self::OneWayHertz { .. } | Self::NonlinearHertz { .. } => {
+                shape.map_or(0.0, |s| s.shear_flexibility)
+            }
+        };
+        InSeries { law: self, flexibility }
+    }
+}
+
 /// δ0 = (Q / C_H)^(2/3): the static compression of a Hertz contact under the axle load.
 pub fn static_compression(ch: f64, q: f64) -> f64 {
     let r = q / ch;
@@ -315,12 +429,20 @@ impl ContactSet {
             let shape = track.shape_at(position - origin);
             let axle = Axle::new(j);
             let irregularity = RailMotion::of_irregularity(rail.under_axle(j, position), motion);
+            // A law that does not iterate is linearised here for good, through the rail under
+            // the wheel's new position (its spring is the law's own unless the rail element has a
+            // flexibility of its own); an iterating one is linearised by the solvers.
+            let spring = if self.law.iterates() {
+                contact.spring
+            } else {
+                self.law.in_series(shape).spring(0.0, self.axle_load)
+            };
             *contact = AxleContact {
                 axle,
                 position,
                 shape,
                 in_contact: in_contact[j],
-                spring: contact.spring,
+                spring,
                 irregularity,
             };
             if let Some(s) = shape {
@@ -342,8 +464,9 @@ impl ContactSet {
     /// Linearises the law at axle j's compression δ with its tangent (Newton), e.g. at the
     /// predicted compression that starts a step.
     pub fn linearise(&mut self, j: usize, delta: f64) {
-        let (law, q) = (self.law, self.axle_load);
+        let q = self.axle_load;
         let contact = &mut self.axles[j];
+        let law = self.law.in_series(contact.shape);
         contact.in_contact = law.touches(delta, q);
         contact.spring = law.spring(delta, q);
     }
@@ -356,14 +479,15 @@ impl ContactSet {
     /// True when the iterate is consistent with the law (same contact state, and the linearised
     /// force within `tolerance` of the law's force), so that no further iteration is needed for it.
     pub fn relinearise(&mut self, j: usize, delta: f64, tolerance: f64) -> bool {
-        let (law, q) = (self.law, self.axle_load);
+        let q = self.axle_load;
         let contact = &mut self.axles[j];
+        let law = self.law.in_series(contact.shape);
         let linearised = contact.spring.offset + contact.spring.stiffness * delta;
         let (touches, exact) = (law.touches(delta, q), law.force(delta, q));
         let consistent_state = touches == contact.in_contact;
         let consistent = consistent_state && (linearised - exact).abs() <= tolerance * q;
         contact.in_contact = touches;
-        contact.spring = match law {
+        contact.spring = match law.law {
             ContactLaw::NonlinearHertz { .. } if consistent_state => {
                 let k = contact.spring.stiffness;
                 Spring {

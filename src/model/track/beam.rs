@@ -33,8 +33,9 @@ impl Rail {
 pub enum RailElement {
     /// Hermite cubics.
     EulerBernoulli,
-    /// The interdependent-interpolation element with shear parameter phi = 12 EI / (kGA h²).
-    Timoshenko { phi: f64 },
+    /// The interdependent-interpolation element with shear parameter phi = 12 EI / (kGA h²) on a
+    /// rail of bending stiffness EI.
+    Timoshenko { phi: f64, ei: f64 },
 }
 
 impl RailElement {
@@ -42,7 +43,7 @@ impl RailElement {
     pub fn shape(self, xi: f64, h: f64) -> Shape {
         match self {
             Self::EulerBernoulli => hermite(xi, h),
-            Self::Timoshenko { phi } => timoshenko::shape(xi, h, phi),
+            Self::Timoshenko { phi, ei } => timoshenko::shape(xi, h, phi, ei),
         }
     }
 }
@@ -60,6 +61,11 @@ pub struct Shape {
     pub n: [f64; 4],
     pub dn: [f64; 4],
     pub ddn: [f64; 4],
+    /// The deflection under a point force here that N misses through shear, per unit force, m/N:
+    /// the Timoshenko element's with its nodes held ([`timoshenko::shear_flexibility`]), which a
+    /// wheel sees in series with its contact. 0 on the Euler-Bernoulli rail: the paper's model reads
+    /// the Hermite interpolation alone (its element passing is model.md 2's mesh note).
+    pub shear_flexibility: f64,
 }
 
 impl Shape {
@@ -112,6 +118,7 @@ pub(crate) fn hermite(xi: f64, h: f64) -> Shape {
     Shape {
         first_dof: 0,
         second_dof: 2,
+        shear_flexibility: 0.0,
         n: [
             1.0 - 3.0 * x2 + 2.0 * x3,
             h * (xi - 2.0 * x2 + x3),

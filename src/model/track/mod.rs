@@ -139,6 +139,7 @@ impl TrackConfig {
             Rail::EulerBernoulli => RailElement::EulerBernoulli,
             Rail::Timoshenko => RailElement::Timoshenko {
                 phi: timoshenko::shear_parameter(self.ei, self.rail_shear, h),
+                ei: self.ei,
             },
         }
     }
@@ -461,7 +462,7 @@ type Element4 = [[f64; 4]; 4];
 fn element_matrices(element: RailElement, h: f64) -> (Element4, Element4, Option<Element4>) {
     match element {
         RailElement::EulerBernoulli => (element_mass(h), element_bending(h), None),
-        RailElement::Timoshenko { phi } => {
+        RailElement::Timoshenko { phi, .. } => {
             let t = timoshenko::element(h, phi);
             (t.mass, t.stiffness, Some(t.rotary))
         }

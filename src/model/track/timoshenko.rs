@@ -23,14 +23,17 @@ pub fn shear_parameter(ei: f64, kga: f64, h: f64) -> f64 {
 }
 
 /// The deflection's shape functions and their x-derivatives at local coordinate xi in [0, 1] of an
-/// element of length h (DOFs w, psi of the left node, then of the right).
-pub(crate) fn shape(xi: f64, h: f64, phi: f64) -> Shape {
+/// element of length h (DOFs w, psi of the left node, then of the right), with the flexibility at
+/// that point that the wheel sees beyond them on a rail of bending stiffness EI
+/// ([`shear_flexibility`]).
+pub(crate) fn shape(xi: f64, h: f64, phi: f64, ei: f64) -> Shape {
     let (x2, x3) = (xi * xi, xi * xi * xi);
     let mu = 1.0 / (1.0 + phi);
     let half = 0.5 * phi;
     Shape {
         first_dof: 0,
         second_dof: 2,
+        shear_flexibility: shear_flexibility(xi, h, phi, ei),
         n: [
             mu * (1.0 - 3.0 * x2 + 2.0 * x3 + phi * (1.0 - xi)),
             mu * h * (xi - 2.0 * x2 + x3 + half * (xi - x2)),
@@ -50,6 +53,39 @@ pub(crate) fn shape(xi: f64, h: f64, phi: f64) -> Shape {
             mu * (6.0 * xi - 2.0 + phi) / h,
         ],
     }
+}
+
+/// The deflection under a point force at local coordinate xi that the nodal interpolation misses,
+/// per unit force, m/N: the element's own response with its nodes held (w = psi = 0 at both ends).
+///
+/// The element's shapes solve the unloaded beam exactly, so its nodal values are exact for a static
+/// point force anywhere in it (on a bare span; the foundation's k M inside the element is not), and
+/// the exact deflection under the force is N_w u plus that of the clamped-clamped Timoshenko span h
+/// under the force at a = xi h, b = h - a. Splitting the span at the force into two such elements,
+/// each exact, and condensing the force's node (w, psi) gives, with c = 12 EI / kGA = phi h²,
+/// A = a (a² + c), B = b (b² + c) and N = (4 a² + c) B + (4 b² + c) A:
+///   f = N A B / (EI (12 (A + B) N - 36 (a² - b²)² a² b²)),
+/// 0 at the nodes (for phi > 0), a³ b³ / (3 EI h³) without shear (Euler-Bernoulli's clamped span), and at mid-span
+/// h³ / (192 EI) + h / (4 kGA), of which the shear term is about 80x the bending one for the
+/// default rail at h = 0.125 m (docs/track.md).
+pub(crate) fn clamped_span_flexibility(xi: f64, h: f64, phi: f64, ei: f64) -> f64 {
+    let (a, b, c) = (xi * h, (1.0 - xi) * h, phi * h * h);
+    let (a2, b2) = (a * a, b * b);
+    let (big_a, big_b) = (a * (a2 + c), b * (b2 + c));
+    let n = (4.0 * a2 + c) * big_b + (4.0 * b2 + c) * big_a;
+    let skew = (a2 - b2) * a * b;
+    n * big_a * big_b / (ei * (12.0 * (big_a + big_b) * n - 36.0 * skew * skew))
+}
+
+/// The part of [`clamped_span_flexibility`] that shear adds to the Euler-Bernoulli clamped span's
+/// a³ b³ / (3 EI h³), m/N: what a wheel inside the element sees in series with its contact
+/// (contact::InSeries). The bending part, 1/80 of it at mid-element for the default rail at
+/// h = 0.125 m (1.4e-4 of the static deflection), is the Hermite element's too, where the paper's
+/// rail leaves it (model.md 2's mesh note): leaving it to both keeps the two rails apart by shear
+/// alone, and the Timoshenko rail tending to the Euler-Bernoulli one as kGA grows (model.md 2f).
+pub(crate) fn shear_flexibility(xi: f64, h: f64, phi: f64, ei: f64) -> f64 {
+    let bending = (xi * (1.0 - xi)).powi(3) * h * h * h / (3.0 * ei);
+    clamped_span_flexibility(xi, h, phi, ei) - bending
 }
 
 /// The rotation's shape functions psi = N_psi u and their x-derivatives.
@@ -107,7 +143,7 @@ pub(crate) fn element(h: f64, phi: f64) -> Element {
     let g = [-1.0 / h, -0.5, 1.0 / h, -0.5];
     let shear = 12.0 / h * phi * mu * mu;
     for (xi, w) in gauss() {
-        let n = shape(xi, h, phi).n;
+        let n = shape(xi, h, phi, 1.0).n;
         let (psi, dpsi) = rotation(xi, h, phi);
         for a in 0..4 {
             for b in 0..4 {
@@ -157,6 +193,56 @@ mod tests {
         }
     }
 
+    /// The element's own flexibility at xi against an independent condensation: the clamped span h
+    /// split at the force into two elements (each exact for nodal forces), assembled, its ends held,
+    /// the force's node (w, psi) solved for a unit force. Plus its limits: the Euler-Bernoulli
+    /// clamped span a³ b³ / (3 EI h³) and the mid-span h³ / (192 EI) + h / (4 kGA).
+    #[test]
+    fn the_clamped_span_flexibility_is_its_condensation_under_the_force() {
+        let (ei, kga) = (1.2831e7, 4.97e8);
+        for h in [0.125, 0.5] {
+            let phi = shear_parameter(ei, kga, h);
+            for xi in [0.0, 1e-6, 0.1, 0.37, 0.5, 0.8, 1.0] {
+                let f = clamped_span_flexibility(xi, h, phi, ei);
+                let (a, b) = (xi * h, (1.0 - xi) * h);
+                let condensed = if a == 0.0 || b == 0.0 {
+                    0.0
+                } else {
+                    // The force's node is the right node of [0, a] and the left node of [a, h].
+                    let (ka, kb) = (
+                        element(a, shear_parameter(ei, kga, a)).stiffness,
+                        element(b, shear_parameter(ei, kga, b)).stiffness,
+                    );
+                    let (kww, kwp, kpp) = (
+                        ei * (ka[2][2] + kb[0][0]),
+                        ei * (ka[2][3] + kb[0][1]),
+                        ei * (ka[3][3] + kb[1][1]),
+                    );
+                    kpp / (kww * kpp - kwp * kwp)
+                };
+                let scale = h / kga;
+                assert!(
+                    (f - condensed).abs() < 1e-9 * scale,
+                    "h {h} xi {xi}: {f:e} vs condensed {condensed:e}"
+                );
+            }
+            let mid = clamped_span_flexibility(0.5, h, phi, ei);
+            let want = h.powi(3) / (192.0 * ei) + h / (4.0 * kga);
+            assert!((mid / want - 1.0).abs() < 1e-12, "mid-span {mid:e} vs {want:e}");
+            let xi = 0.3;
+            let eb = clamped_span_flexibility(xi, h, 0.0, ei);
+            let want = (xi * (1.0 - xi)).powi(3) * h.powi(3) / (3.0 * ei);
+            assert!((eb / want - 1.0).abs() < 1e-12, "without shear {eb:e} vs {want:e}");
+            let shear = shear_flexibility(0.5, h, phi, ei);
+            assert!(
+                (shear / (h / (4.0 * kga)) - 1.0).abs() < 1e-12,
+                "mid-span shear {shear:e}"
+            );
+            assert_eq!(shear_flexibility(0.0, h, phi, ei), 0.0, "at a node");
+            assert_eq!(shear_flexibility(1.0, h, phi, ei), 0.0, "at a node");
+        }
+    }
+
     /// phi -> 0 (kGA -> infinity) gives the Hermite element: shapes, mass and stiffness.
     #[test]
     fn without_shear_flexibility_it_is_the_hermite_element() {
@@ -171,7 +257,7 @@ mod tests {
                 );
             }
         }
-        let (t, hm) = (shape(0.3, h, phi), hermite(0.3, h));
+        let (t, hm) = (shape(0.3, h, phi, 1.0), hermite(0.3, h));
         for a in 0..4 {
             assert!((t.n[a] - hm.n[a]).abs() < 1e-12 && (t.dn[a] - hm.dn[a]).abs() < 1e-11);
             assert!((t.ddn[a] - hm.ddn[a]).abs() < 1e-10);
@@ -185,10 +271,10 @@ mod tests {
         let mu = 1.0 / (1.0 + phi);
         let g = [-1.0 / h, -0.5, 1.0 / h, -0.5];
         for xi in [0.0, 0.2, 0.55, 1.0] {
-            let s = shape(xi, h, phi);
+            let s = shape(xi, h, phi, 1.0);
             let (psi, dpsi) = rotation(xi, h, phi);
             let d = 1e-6;
-            let (sp, sm) = (shape(xi + d, h, phi), shape(xi - d, h, phi));
+            let (sp, sm) = (shape(xi + d, h, phi, 1.0), shape(xi - d, h, phi, 1.0));
             let (pp, pm) = (rotation(xi + d, h, phi).0, rotation(xi - d, h, phi).0);
             for a in 0..4 {
                 assert!((s.dn[a] - psi[a] - mu * phi * g[a]).abs() < 1e-12, "gamma {a} at {xi}");
