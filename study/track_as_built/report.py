@@ -243,15 +243,20 @@ def rail_section(rail, cfg, p):
            f"Pinned-pinned frequency at l_s = {p['track.sleeper.spacing']:g} m: {pinned_pinned(p, False):.0f} Hz "
            f"Euler-Bernoulli, {pinned_pinned(p, True):.0f} Hz Timoshenko (closed forms; the FMU's receptance peak "
            "is within 0.2 % of the Timoshenko one, docs/track.md).", "",
-           "**The Timoshenko rows of this table are element passing, a mesh effect, not sleeper passing.** "
-           "Under a load inside an element the interdependent-interpolation element's deflection is short by the "
-           "element's own shear deflection, F h / (4 kGA) at mid-element (about 1 % of the static deflection at "
-           "h = 0.125 m; the interpolation cannot hold the kink of w' under the load), an error O(h) where "
-           "Hermite's is O(h^3) (tests/oracles_timoshenko.rs, docs/track.md). A moving wheel feels it at v / h: "
-           f"{span([r['rms_t'] for r in rail['passing'] if r['support'] == CONTINUOUS], '{:.0f}')} N on the "
-           "continuous track, where sleeper passing is zero. Left open: a wheel that sees the element's own "
-           "flexibility under it (a quasi-static correction in the contact), or a far finer mesh.", "",
-           "| support | speed (m/s) | P RMS per axle, Euler-Bernoulli (N) | P RMS per axle, Timoshenko: element passing (N) | Timoshenko / EB |",
+           "**Sleeper passing on the Timoshenko rail.** Inside an element the interdependent-interpolation "
+           "element's nodal interpolation misses the element's own shear deflection with its nodes held, "
+           "F h / (4 kGA) at mid-element (about 1 % of the static deflection at h = 0.125 m), an error O(h) where "
+           "Hermite's is O(h^3). The wheel sees that flexibility in series with its contact (docs/track.md), which "
+           "makes the static deflection under it exact on the rail's bare spans between sleepers and right to "
+           "O(h^2) on the continuous foundation (+0.05 % of it at mid-element, h = 0.125 m; "
+           "tests/oracles_timoshenko.rs). On the discrete tracks the Timoshenko rows are sleeper passing: "
+           f"{span([r['rms_t'] / r['rms'] for r in rail['passing'] if r['support'] != CONTINUOUS])}x the "
+           "Euler-Bernoulli rail's (their convergence in mesh and dt: docs/convergence-discrete.md). On the "
+           "continuous track, where sleeper passing is zero, the "
+           f"{span([r['rms_t'] for r in rail['passing'] if r['support'] == CONTINUOUS], '{:.0f}')} N that remain "
+           "are element passing at v / h on a foundation the element's constant shear cannot follow inside it "
+           "(a mesh effect, marked as such).", "",
+           "| support | speed (m/s) | P RMS per axle, Euler-Bernoulli (N) | P RMS per axle, Timoshenko (N) | Timoshenko / EB |",
            "| --- | --- | --- | --- | --- |"]
     for r in rail["passing"]:
         mark = ": mesh effect" if r["support"] == CONTINUOUS else ""
@@ -271,10 +276,13 @@ def rail_finding(rail, p):
             f"{pinned_pinned(p, False):.0f} Hz at l_s = {p['track.sleeper.spacing']:g} m): at the 10 mrad joint P1 is "
             f"{span([r['p1_t'] / r['p1'] for r in rail['joints']])}x and P2 "
             f"{span([r['p2_t'] / r['p2'] for r in rail['joints']], '{:.3f}')}x the Euler-Bernoulli rail's (all "
-            "supports and joint speeds). Its smooth-run P RMS ("
-            f"{span([r['rms_t'] for r in rail['passing']], '{:.0f}')} N per axle, the continuous track's included) is "
-            "the element's own passing, a mesh effect of O(h), not sleeper passing: that comparison is left open "
-            "(section 4 of the report).")
+            "supports and joint speeds). Its sleeper passing on the discrete tracks (the wheel sees the "
+            "element's shear flexibility in series with its contact, docs/track.md) is "
+            f"{span([r['rms_t'] / r['rms'] for r in rail['passing'] if r['support'] != CONTINUOUS])}x the "
+            "Euler-Bernoulli rail's ("
+            f"{span([r['rms_t'] for r in rail['passing'] if r['support'] != CONTINUOUS], '{:.0f}')} N per axle); "
+            f"on the continuous track {span([r['rms_t'] for r in rail['passing'] if r['support'] == CONTINUOUS], '{:.0f}')} "
+            "N remain, element passing on the foundation, a mesh effect (section 4 of the report).")
 
 
 def findings(results, cfg, p):
