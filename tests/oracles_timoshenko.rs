@@ -3,8 +3,11 @@
 //! Oracles: the pinned-pinned frequency of the default mesh against the simply supported
 //! Timoshenko span's closed form, the Euler-Bernoulli limit (kGA -> infinity, rhoI -> 0) at the
 //! rate it must approach it, and the static point load on the continuous foundation against the
-//! Timoshenko beam's closed form on a Winkler foundation. Plus: it runs on every support, extent,
-//! law and solver (fast = reference), and track.rail = 1 is the Euler-Bernoulli rail it was.
+//! Timoshenko beam's closed form on a Winkler foundation, at a node and inside an element (where the
+//! wheel sees the element's shear flexibility in series with its contact), and the continuous
+//! track's element passing falling with the mesh. Plus: it runs on every support, extent, law and
+//! solver (fast = reference), a standing train stays still, and track.rail = 1 is the
+//! Euler-Bernoulli rail it was.
 
 mod common;
 
@@ -110,7 +113,7 @@ fn large_shear_stiffness_and_no_rotary_inertia_tend_to_the_euler_bernoulli_rail(
             }
             previous = difference;
         }
-        // Measured 4.4e-6 / 4.7e-6 / 5.4e-6 at f = 1e4 on supports 1 / 2 / 3 (4.2-5.2 % at f = 1,
+        // Measured 3.8e-6 / 4.5e-6 / 5.3e-6 at f = 1e4 on supports 1 / 2 / 3 (3.6-5.0 % at f = 1,
         // peaks of P about 80 kN).
         assert!(previous < 5e-5, "support {support:?}: {previous}");
     }
