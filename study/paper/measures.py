@@ -133,17 +133,14 @@ def threshold_effects(model, L, r):
 
 
 def free_vibration_peak(model, L, r, var):
-    """The peak of the free vibration after leaving: the largest |x| at a turning point of x (var
-    low-passed at BODY_LOWPASS) inside the free-vibration window. Not the window's first sample:
-    the signal still decays from the leaving there, so max |x| over the window would be that
-    sample, set by FREE_DELAY rather than by the vibration. NaN if the window has no turning point."""
+    """The peak of the free vibration after leaving: the oscillation peak (oscillation_peak) of var
+    low-passed at BODY_LOWPASS inside the free-vibration window. Not the window's first sample, nor a
+    turning point before the first zero crossing: the signal still returns from the leaving there
+    (claim 5's measure too). NaN if the window has no turning point after a crossing."""
     m = free_vibration(model, L, r)
     if m.sum() < 50:                                  # the run ends before vehicle 1 has left
         return float("nan")
-    x = an.lowpass(r.t[m], r[var][m], BODY_LOWPASS)
-    slope = np.diff(x)
-    turning = np.flatnonzero(slope[:-1] * slope[1:] < 0) + 1
-    return float(np.max(np.abs(x[turning]))) if turning.size else float("nan")
+    return oscillation_peak(an.lowpass(r.t[m], r[var][m], BODY_LOWPASS))
 
 
 def oscillation_peak(x):
