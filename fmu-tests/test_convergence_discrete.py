@@ -67,3 +67,23 @@ def test_the_published_sleeper_passing_is_the_convergence_tables_published_cell(
     for support, name in ((2, "two-layer"), (3, "three-layer")):
         published = re.search(rf"^\| P RMS, sleeper passing[^|]*support {support}[^|]*\| (\d+) \|", page, re.M)[1]
         assert re.search(rf"^\| {name} [^|]*\| 30 \| 48 \| {published} \|", report, re.M), (support, published)
+
+
+def test_the_timoshenko_rails_numbers_are_in_the_table_at_the_reports_values():
+    # The Timoshenko rail's P1, P2 (60 m/s) and sleeper passing (30 m/s) on supports 2 and 3, each at
+    # its published mesh (2 elements per bay, each split into 4) and dt0: the track-as-built report's
+    # section 4 values, to the unit both print (kN for the impacts, N for sleeper passing).
+    page = (ROOT / "docs" / "convergence-discrete.md").read_text()
+    report = (ROOT / "docs" / "track-as-built-report.md").read_text()
+    rows = re.findall(r"^\| Timoshenko rail: (P1|P2|P RMS)[^|]*support (\d)[^|]*\| ([\d.]+) \| ([\d.]+) \| "
+                      r"([-+][\d.]+) % \|$", page, re.M)
+    assert len(rows) == 6
+    names = {"2": "two-layer", "3": "three-layer"}
+    for kind, support, published, _, _ in rows:
+        if kind == "P RMS":
+            line = re.search(rf"^\| {names[support]} [^|]*\| 30 \| \d+ \| (\d+) \|", report, re.M)
+            assert line and line[1] == published, (kind, support, published)
+        else:
+            line = re.search(rf"^\| {names[support]} [^|]*\| 60 \| (\d+) \| (\d+) \| (\d+) \| (\d+) \|$", report, re.M)
+            reported = float(line[2] if kind == "P1" else line[4])
+            assert abs(float(published) - reported) <= 0.5 + 1e-9, (kind, support, published, reported)
