@@ -75,6 +75,7 @@ def test_the_timoshenko_rails_numbers_are_in_the_table_at_the_reports_values():
     # section 4 values, to the unit both print (kN for the impacts, N for sleeper passing).
     page = (ROOT / "docs" / "convergence-discrete.md").read_text()
     report = (ROOT / "docs" / "track-as-built-report.md").read_text()
+    report = report.split("## 4. The Timoshenko rail", 1)[1].split("\n## ", 1)[0]
     rows = re.findall(r"^\| Timoshenko rail: (P1|P2|P RMS)[^|]*support (\d)[^|]*\| ([\d.]+) \| ([\d.]+) \| "
                       r"([-+][\d.]+) % \|$", page, re.M)
     assert len(rows) == 6
