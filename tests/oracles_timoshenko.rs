@@ -328,7 +328,7 @@ fn continuous_passing_rms(elements: usize) -> f64 {
         vehicles: 1,
         speed: 30.0,
         x0: 28.0,
-        probes: [10.0, 20.0, 30.0],
+        probes: Probes::at(&[10.0, 20.0, 30.0]),
         track: TrackConfig {
             length: 72.0,
             elements: elements * 6 / 5,
