@@ -126,7 +126,8 @@ fn a_constant_actuator_force_starts_still() {
             sim.start_with(&Inputs {
                 actuator: vec![[f, 0.5 * f]],
                 train_acceleration: 0.0,
-            });
+            })
+            .unwrap();
             let stroke = sim.stroke(0, 0);
             let mut largest = 0.0_f64;
             for _ in 0..500 {

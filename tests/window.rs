@@ -253,7 +253,7 @@ fn every_law_with_an_input_in_the_window_equals_the_section() {
         let run = |mut c: Config| {
             c.contact = contact;
             let mut sim = Simulation::new(&c).unwrap();
-            sim.start_with(&inputs);
+            sim.start_with(&inputs).unwrap();
             record(&mut sim, 1.0, signals)
         };
         let reference = run(section_config(Case::Dip, 60.0, x0, length));

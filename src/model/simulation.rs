@@ -236,7 +236,7 @@ impl Simulation {
 
     fn with(config: &Config, mut system: System) -> Result<Self, ConfigError> {
         let mut contacts = ContactSet::new(system.law, system.train.axles(), system.train.axle_load);
-        let state = start_over_voids(&mut system, &mut contacts, &Inputs::zero());
+        let state = start_over_voids(&mut system, &mut contacts, &Inputs::zero())?;
         let steppers = Steppers::new(&system).map_err(|e| setup_error(config, e))?;
         let route_window = match (&system.window, &system.route) {
             (Some(window), Some(route)) => {
@@ -847,20 +847,22 @@ impl Simulation {
     /// a constant actuator force starts at its static deflection instead of jolting the train).
     /// `inputs` has one pair of actuator forces per vehicle, for the first vehicles of the train
     /// or more; the vehicles it leaves out keep theirs.
-    pub fn start_with(&mut self, inputs: &Inputs) {
+    /// A start that cannot settle over voided sleepers is an error, and the run's state stays.
+    pub fn start_with(&mut self, inputs: &Inputs) -> Result<(), ConfigError> {
         let mut held = self.state.inputs.clone();
         held.overwrite(inputs);
         if let Some(window) = &self.system.window {
             self.carry_route(window.centred(self.system.config.x0));
         }
-        self.state = start_over_voids(&mut self.system, &mut self.contacts, &held);
+        self.state = start_over_voids(&mut self.system, &mut self.contacts, &held)?;
         self.saved.copy_from(&self.state);
+        Ok(())
     }
 
     /// The start again from the equilibrium under the inputs held now ([`Self::start_with`]).
-    pub fn restart(&mut self) {
+    pub fn restart(&mut self) -> Result<(), ConfigError> {
         let held = self.state.inputs.clone();
-        self.start_with(&held);
+        self.start_with(&held)
     }
 
     /// The host's inputs (for every vehicle a train may have; the physics reads those of its
@@ -975,25 +977,46 @@ fn assemble(sys: &mut System, origin: f64) {
 /// The start of model.md 2d over voided sleepers: the static equilibrium for an assumed set of
 /// bearing layers (first: none), then again for the set it gives (closed: e >= g), until the two
 /// agree. Without voids, the start as it always was.
-fn start_over_voids(sys: &mut System, contacts: &mut ContactSet, inputs: &Inputs) -> State {
+fn start_over_voids(sys: &mut System, contacts: &mut ContactSet, inputs: &Inputs) -> Result<State, ConfigError> {
     let mut state = State::at_start(sys, contacts, inputs);
-    if sys.voids.is_none() {
-        return state;
-    }
     let mut found = Vec::new();
-    for _ in 0..MAX_BEARING_ITERATIONS {
-        let Some((voids, bearing)) = &mut sys.voids else { break };
+    for solves in 0..=MAX_BEARING_ITERATIONS {
+        let Some((voids, bearing)) = &mut sys.voids else {
+            return Ok(state);
+        };
         found.resize(voids.voids.len(), false);
         voids.bearing(&state.q, &state.qd, &mut found);
         if *bearing == found {
-            break;
+            return Ok(state);
+        }
+        if solves == MAX_BEARING_ITERATIONS {
+            return Err(start_not_settled(sys, &found));
         }
         bearing.copy_from_slice(&found);
         let origin = sys.matrices.origin;
         assemble(sys, origin);
         state = State::at_start(sys, contacts, inputs);
     }
-    state
+    unreachable!("the loop returns at its last pass")
+}
+
+/// A start whose bearing set still changed after the last static solve: a configuration the
+/// model cannot start, named by the voided sleepers that kept opening and closing.
+fn start_not_settled(sys: &System, found: &[bool]) -> ConfigError {
+    let changing: Vec<f64> = sys
+        .voids
+        .iter()
+        .flat_map(|(voids, bearing)| voids.voids.iter().zip(bearing.iter().zip(found)))
+        .filter(|(_, (assumed, found))| assumed != found)
+        .map(|(v, _)| sys.matrices.origin + sys.track.sleeper_x(v.sleeper))
+        .collect();
+    ConfigError {
+        field: "track.route".into(),
+        value: format!("gaps under the sleepers at {}", super::solver::sleepers_at(&changing)),
+        expected: format!(
+            "a start in equilibrium (model.md 2d) whose voided layers' bearing set settles within {MAX_BEARING_ITERATIONS} static solves"
+        ),
+    }
 }
 
 /// A step solver that cannot be set up is a configuration the model cannot run: name the fields.
@@ -1039,5 +1062,45 @@ impl fmt::Display for Stop {
             number(self.x_front),
             number(self.acceleration)
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::config::TrackConfig;
+
+    /// A start whose bearing set would still change names the voided sleepers that changed, at
+    /// their route positions, and only those (the error is not reachable from accepted input in
+    /// any case found so far: the static iteration settles in two or three solves).
+    #[test]
+    fn a_start_that_does_not_settle_names_the_changing_sleepers() {
+        let route = std::env::temp_dir().join(format!("traintrack-start-voids-{}.csv", std::process::id()));
+        // Sleepers 4, 5 (at 2.8125 and 3.4375 m) and 10 (6.5625 m) voided.
+        std::fs::write(&route, "x,gap\n2.7,0.001\n3.5,0\n6.5,0.002\n6.6,0\n").unwrap();
+        let config = Config {
+            speed: 0.0,
+            x0: 30.0,
+            track: TrackConfig {
+                length: 40.0,
+                support: Support::TwoLayer,
+                route: route.to_string_lossy().into_owned(),
+                ..Default::default()
+            },
+            probes: crate::model::config::Probes::at(&[10.0, 20.0, 30.0]),
+            ..Default::default()
+        };
+        let sys = System::new(&config).unwrap();
+        std::fs::remove_file(&route).unwrap();
+        let (voids, bearing) = sys.voids.as_ref().unwrap();
+        assert_eq!(voids.voids.len(), 3);
+        // The last solve would flip the first and the last void.
+        let mut found = bearing.clone();
+        found[0] = !found[0];
+        found[2] = !found[2];
+        let e = start_not_settled(&sys, &found);
+        assert_eq!(e.field, "track.route");
+        assert_eq!(e.value, "gaps under the sleepers at x = 2.8125, 6.5625 m");
+        assert!(e.expected.contains("16 static solves"), "{}", e.expected);
     }
 }

@@ -48,7 +48,7 @@ impl TrainTrack {
     fn simulation(&mut self) -> Result<&mut Simulation, String> {
         if let Run::Pending(inputs) = &self.run {
             let mut sim = Simulation::new(&self.config).map_err(|e| e.to_string())?;
-            sim.start_with(inputs);
+            sim.start_with(inputs).map_err(|e| e.to_string())?;
             self.run = Run::Built(Box::new(sim));
         }
         match &mut self.run {
@@ -147,10 +147,15 @@ impl Model for TrainTrack {
             RealTarget::Input(i) => match &mut self.run {
                 Run::Pending(inputs) => *input_field(inputs, i) = value,
                 Run::Built(sim) => {
-                    *input_field(sim.inputs_mut(), i) = value;
-                    // Set before the first step, an input enters the start's equilibrium.
+                    // Set before the first step, an input enters the start's equilibrium; a start
+                    // that cannot settle leaves the run as it was.
                     if matches!(phase, Phase::Instantiated | Phase::InitializationMode) {
-                        sim.restart();
+                        let mut started = sim.clone();
+                        *input_field(started.inputs_mut(), i) = value;
+                        started.restart().map_err(|e| e.to_string())?;
+                        *sim = started;
+                    } else {
+                        *input_field(sim.inputs_mut(), i) = value;
                     }
                 }
             },
