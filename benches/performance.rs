@@ -443,6 +443,16 @@ fn random_profile_costs(cfg: &RailConfig) -> (f64, f64) {
     (construction, t.elapsed().as_secs_f64() / n as f64)
 }
 
+/// The one-way and nonlinear laws' step against the two-way law's; returns the two-way step.
+fn contact_rows() -> f64 {
+    let fast = time_per_step(&paper(ContactModel::TwoWayHertz, SolverKind::Fast), 3.0, 20_000);
+    for contact in [ContactModel::OneWayHertz, ContactModel::NonlinearHertz] {
+        let t = time_per_step(&paper(contact, SolverKind::Fast), 3.0, 20_000);
+        println!("| {} vs two-way Hertz step, paper scenario (no lift-off: one iteration; nonlinear: Newton + chord) | {:.2}x ({:.2} us vs {:.2} us) |", contact.name(), t / fast, t * 1e6, fast * 1e6);
+    }
+    fast
+}
+
 /// Least-squares slope of log(time) against log(size).
 fn exponent(points: &[(f64, f64)]) -> f64 {
     let n = points.len() as f64;
@@ -472,6 +482,11 @@ fn main() {
         timoshenko_rail();
         return;
     }
+    // `cargo bench --bench performance -- contact`: the contact laws' rows alone.
+    if std::env::args().skip(1).any(|a| a == "contact") {
+        contact_rows();
+        return;
+    }
     for contact in [ContactModel::TwoWayHertz, ContactModel::Rigid] {
         let fast = time_per_step(&paper(contact, SolverKind::Fast), 3.0, 20_000);
         let reference = time_per_step(&paper(contact, SolverKind::Reference), 3.0, 200);
@@ -483,11 +498,7 @@ fn main() {
             reference * 1e6
         );
     }
-    let fast = time_per_step(&paper(ContactModel::TwoWayHertz, SolverKind::Fast), 3.0, 20_000);
-    for contact in [ContactModel::OneWayHertz, ContactModel::NonlinearHertz] {
-        let t = time_per_step(&paper(contact, SolverKind::Fast), 3.0, 20_000);
-        println!("| {} vs two-way Hertz step, paper scenario (no lift-off: one iteration; nonlinear: Newton + chord) | {:.2}x ({:.2} us vs {:.2} us) |", contact.name(), t / fast, t * 1e6, fast * 1e6);
-    }
+    let fast = contact_rows();
     let floor = floor_per_step(200, 200_000);
     println!("| full step vs floor (predictors + one banded product + corrector over 402 track DOFs) | {:.2}x ({:.2} us vs {:.2} us) |", fast / floor, fast * 1e6, floor * 1e6);
     let bare = time_per_step(

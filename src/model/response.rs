@@ -268,7 +268,7 @@ pub fn energy(sys: &System, s: &State) -> f64 {
         let q = sys.train.axle_load;
         let law = sys
             .law
-            .in_series(sys.track.shape_at(position - sys.origin(s.window_start)));
+            .in_series(sys.track.shape_at(position - sys.origin(s.window_start)).as_ref());
         loads += law.energy(s.x[Axle::new(j).dof()] - w - r, q) - q * w;
     }
     for (shape, f) in sys.moving_loads(s.motion.x_front, sys.origin(s.window_start)) {

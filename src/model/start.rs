@@ -124,7 +124,7 @@ fn static_equilibrium(sys: &System, contacts: &ContactSet, state: &mut State) {
         let rail = contact
             .shape
             .map_or(AtWheel::default(), |s| AtWheel::sample(&s, &state.q));
-        let law = sys.law.in_series(contact.shape);
+        let law = sys.law.in_series(contact.shape.as_ref());
         let delta = law.compression_carrying(state.p[j], q_axle);
         let k = contact.axle.dof();
         state.x[k] = rail.value + contact.irregularity.w + delta;
@@ -169,7 +169,10 @@ fn initial_accelerations(sys: &System, contacts: &ContactSet, state: &mut State)
         for contact in &contacts.axles {
             let rail = contact.shape.map_or(0.0, |s| s.interpolate(&state.q)) + contact.irregularity.w;
             let delta = state.x[contact.axle.dof()] - rail;
-            state.p[contact.axle.index] = sys.law.in_series(contact.shape).force(delta, sys.train.axle_load);
+            state.p[contact.axle.index] = sys
+                .law
+                .in_series(contact.shape.as_ref())
+                .force(delta, sys.train.axle_load);
         }
     }
     let mut mass = sys.matrices.inertia.clone();

@@ -200,7 +200,7 @@ impl State {
             if sys.law.is_constraint() {
                 worse(&mut misfit.gap, delta.abs(), j);
             } else {
-                let law = sys.law.in_series(c.shape);
+                let law = sys.law.in_series(c.shape.as_ref());
                 worse(&mut misfit.force, (p - law.force(delta, q)).abs() / q, j);
             }
             if sys.law.lifts_off() && self.in_contact[j] {

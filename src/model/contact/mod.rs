@@ -118,6 +118,7 @@ impl ContactLaw {
     }
 
     /// The dynamic contact force P = R - Q at compression δ under an axle load Q.
+    #[inline]
     pub fn force(self, delta: f64, q: f64) -> f64 {
         match self {
             Self::TwoWayHertz { kh } => kh * delta,
@@ -132,6 +133,7 @@ impl ContactLaw {
     }
 
     /// Whether a wheel at compression δ touches the rail.
+    #[inline]
     pub fn touches(self, delta: f64, q: f64) -> bool {
         match self {
             Self::TwoWayHertz { .. } | Self::Rigid => true,
@@ -140,32 +142,67 @@ impl ContactLaw {
         }
     }
 
+    /// [`Self::touches`] and [`Self::force`] at once, the same values: the nonlinear law's δ0 (a
+    /// cube root) computed once, for the solvers' iteration, which asks both of every wheel.
+    #[inline]
+    pub fn touches_and_force(self, delta: f64, q: f64) -> (bool, f64) {
+        match self {
+            Self::NonlinearHertz { ch } => {
+                let squeeze = static_compression(ch, q) + delta;
+                let held = squeeze.max(0.0);
+                (squeeze > 0.0, ch * held * held.sqrt() - q)
+            }
+            Self::TwoWayHertz { .. } | Self::OneWayHertz { .. } | Self::Rigid => {
+                (self.touches(delta, q), self.force(delta, q))
+            }
+        }
+    }
+
     /// The law linearised at compression δ̂ (Newton's tangent; the active branch for the
     /// piecewise-linear laws).
+    #[inline]
     pub fn spring(self, delta: f64, q: f64) -> Spring {
+        self.touches_and_spring(delta, q).1
+    }
+
+    /// [`Self::touches`] and [`Self::spring`] at once: the nonlinear law's δ0 (a cube root)
+    /// computed once, for the solvers' linearisation of every wheel at the start of a step.
+    #[inline]
+    pub fn touches_and_spring(self, delta: f64, q: f64) -> (bool, Spring) {
         let free = Spring {
             stiffness: 0.0,
             offset: -q,
         };
         match self {
-            Self::TwoWayHertz { kh } => Spring {
-                stiffness: kh,
-                offset: 0.0,
-            },
-            Self::OneWayHertz { kh } if self.touches(delta, q) => Spring {
-                stiffness: kh,
-                offset: 0.0,
-            },
-            Self::NonlinearHertz { ch } if self.touches(delta, q) => {
-                let squeeze = static_compression(ch, q) + delta;
-                let stiffness = 1.5 * ch * squeeze.sqrt();
+            Self::TwoWayHertz { kh } => (
+                true,
                 Spring {
-                    stiffness,
-                    offset: self.force(delta, q) - stiffness * delta,
+                    stiffness: kh,
+                    offset: 0.0,
+                },
+            ),
+            Self::OneWayHertz { kh } if self.touches(delta, q) => (
+                true,
+                Spring {
+                    stiffness: kh,
+                    offset: 0.0,
+                },
+            ),
+            Self::NonlinearHertz { ch } => {
+                let squeeze = static_compression(ch, q) + delta;
+                if squeeze > 0.0 {
+                    let root = squeeze.sqrt();
+                    let stiffness = 1.5 * ch * root;
+                    // The force as Self::force computes it, ch x sqrt(x) - q.
+                    let force = ch * squeeze * root - q;
+                    let offset = force - stiffness * delta;
+                    (true, Spring { stiffness, offset })
+                } else {
+                    (false, free)
                 }
             }
-            Self::OneWayHertz { .. } | Self::NonlinearHertz { .. } => free,
-            Self::Rigid => Spring::default(),
+            Self::OneWayHertz { .. } => (false, free),
+            Self::Rigid => (true, Spring::default()),
         }
     }
 
@@ -256,11 +293,19 @@ pub struct InSeries {
 impl InSeries {
     /// The law's own compression δ_c at nodal compression δ: the root of δ_c + f R(δ_c) = δ.
     /// A wheel off the rail (R = 0) has δ_c = δ, so contact and lift-off fall where the law's own do.
+    #[inline]
     pub fn compression(self, delta: f64, q: f64) -> f64 {
-        let f = self.flexibility;
-        if f == 0.0 || !self.law.touches(delta, q) {
+        if self.flexibility == 0.0 || !self.law.touches(delta, q) {
             return delta;
         }
+        self.compression_through_flexibility(delta, q)
+    }
+
+    /// [`Self::compression`] of a wheel in contact through a flexibility f > 0; kept out of line so
+    /// that the Euler-Bernoulli rail's path (f = 0) stays the law's own call.
+    #[inline(never)]
+    fn compression_through_flexibility(self, delta: f64, q: f64) -> f64 {
+        let f = self.flexibility;
         match self.law {
             ContactLaw::TwoWayHertz { kh } | ContactLaw::OneWayHertz { kh } => (delta - f * q) / (1.0 + kh * f),
             ContactLaw::NonlinearHertz { ch } => {
@@ -285,22 +330,53 @@ impl InSeries {
     }
 
     /// The dynamic force P at nodal compression δ.
+    #[inline]
     pub fn force(self, delta: f64, q: f64) -> f64 {
+        if self.flexibility == 0.0 {
+            return self.law.force(delta, q);
+        }
         self.law.force(self.compression(delta, q), q)
     }
 
     /// Whether a wheel at nodal compression δ touches the rail (where the law's own compression does).
+    #[inline]
     pub fn touches(self, delta: f64, q: f64) -> bool {
         self.law.touches(delta, q)
     }
 
+    /// [`Self::touches`] and [`Self::spring`] at once ([`ContactLaw::touches_and_spring`]).
+    #[inline]
+    pub fn touches_and_spring(self, delta: f64, q: f64) -> (bool, Spring) {
+        if self.flexibility == 0.0 {
+            return self.law.touches_and_spring(delta, q);
+        }
+        (self.touches(delta, q), self.spring(delta, q))
+    }
+
+    /// [`Self::touches`] and [`Self::force`] at once ([`ContactLaw::touches_and_force`]).
+    #[inline]
+    pub fn touches_and_force(self, delta: f64, q: f64) -> (bool, f64) {
+        if self.flexibility == 0.0 {
+            return self.law.touches_and_force(delta, q);
+        }
+        (self.touches(delta, q), self.force(delta, q))
+    }
+
     /// The series combination linearised at nodal compression δ: the law's tangent k at δ_c in
     /// series with f, k / (1 + k f), and the offset that puts the linearised force on the law at δ.
+    #[inline]
     pub fn spring(self, delta: f64, q: f64) -> Spring {
-        let f = self.flexibility;
-        if f == 0.0 {
+        if self.flexibility == 0.0 {
             return self.law.spring(delta, q);
         }
+        self.spring_through_flexibility(delta, q)
+    }
+
+    /// [`Self::spring`] through a flexibility f > 0 (out of line, as
+    /// [`Self::compression_through_flexibility`]).
+    #[inline(never)]
+    fn spring_through_flexibility(self, delta: f64, q: f64) -> Spring {
+        let f = self.flexibility;
         let own = self.compression(delta, q);
         let tangent = self.law.spring(own, q).stiffness;
         let stiffness = tangent / (1.0 + tangent * f);
@@ -343,7 +419,8 @@ impl ContactLaw {
     /// The law a wheel feels through the rail under it: in series with the rail element's own
     /// flexibility there (none on rigid ground, and none for the constraint, which holds the wheel to
     /// the rail's nodal interpolation N q: a flexibility in series would make it a spring).
-    pub fn in_series(self, shape: Option<Shape>) -> InSeries {
+    #[inline]
+    pub fn in_series(self, shape: Option<&Shape>) -> InSeries {
         let flexibility = match self {
             Self::Rigid => 0.0,
             Self::TwoWayHertz { .. } | Self::OneWayHertz { .. } | Self::NonlinearHertz { .. } => {
@@ -355,6 +432,7 @@ impl ContactLaw {
 }
 
 /// δ0 = (Q / C_H)^(2/3): the static compression of a Hertz contact under the axle load.
+#[inline]
 pub fn static_compression(ch: f64, q: f64) -> f64 {
     let r = q / ch;
     (r * r).cbrt()
@@ -435,7 +513,7 @@ impl ContactSet {
             let spring = if self.law.iterates() {
                 contact.spring
             } else {
-                self.law.in_series(shape).spring(0.0, self.axle_load)
+                self.law.in_series(shape.as_ref()).spring(0.0, self.axle_load)
             };
             *contact = AxleContact {
                 axle,
@@ -466,9 +544,8 @@ impl ContactSet {
     pub fn linearise(&mut self, j: usize, delta: f64) {
         let q = self.axle_load;
         let contact = &mut self.axles[j];
-        let law = self.law.in_series(contact.shape);
-        contact.in_contact = law.touches(delta, q);
-        contact.spring = law.spring(delta, q);
+        let law = self.law.in_series(contact.shape.as_ref());
+        (contact.in_contact, contact.spring) = law.touches_and_spring(delta, q);
     }
 
     /// After a solve in which axle j's compression came out as δ: relinearise the law there.
@@ -481,9 +558,9 @@ impl ContactSet {
     pub fn relinearise(&mut self, j: usize, delta: f64, tolerance: f64) -> bool {
         let q = self.axle_load;
         let contact = &mut self.axles[j];
-        let law = self.law.in_series(contact.shape);
+        let law = self.law.in_series(contact.shape.as_ref());
         let linearised = contact.spring.offset + contact.spring.stiffness * delta;
-        let (touches, exact) = (law.touches(delta, q), law.force(delta, q));
+        let (touches, exact) = law.touches_and_force(delta, q);
         let consistent_state = touches == contact.in_contact;
         let consistent = consistent_state && (linearised - exact).abs() <= tolerance * q;
         contact.in_contact = touches;

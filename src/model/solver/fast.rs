@@ -477,7 +477,8 @@ impl FastStepper {
         let misfit = |j: usize| {
             let delta = self.compression(Axle::new(j));
             let s = contacts.axles[j].spring;
-            (s.offset + s.stiffness * delta - contacts.law.in_series(contacts.axles[j].shape).force(delta, q)).abs()
+            (s.offset + s.stiffness * delta - contacts.law.in_series(contacts.axles[j].shape.as_ref()).force(delta, q))
+                .abs()
         };
         (0..contacts.axles.len())
             .max_by(|&a, &b| misfit(a).total_cmp(&misfit(b)))
