@@ -20,9 +20,7 @@ results are taken in submission order, so the report does not depend on the numb
 Writes DIR/track_as_built.md (the report), DIR/track_as_built_findings.md (docs/results.md's block)
 and DIR/asbuilt_*.png."""
 
-import argparse
 import os
-import pickle
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -35,6 +33,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import numpy as np
 from fmpy import extract, read_model_description, simulate_fmu
 
+from study.core.cli import rewritten_from_results, save_and_write, study_arguments
 from study.core.fmu import CONTINUOUS, FRESH, NONLINEAR, ROUNDED, THREE_LAYER, TIMOSHENKO, TWO_LAYER, Model, code_of
 from study.core.progress import Heartbeat
 from study.track_as_built import fe, report
@@ -343,31 +342,16 @@ def run_all(runner, p, cfg):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--fmu", default="target/fmu/TrainTrack.fmu")
-    ap.add_argument("--out", default="out")
-    ap.add_argument("--quick", action="store_true")
-    ap.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
-    ap.add_argument("--from-results", action="store_true",
-                    help=f"do not simulate: rewrite the report and figures from DIR/{RESULTS_PICKLE}")
-    a = ap.parse_args()
-    os.makedirs(a.out, exist_ok=True)
-    saved = os.path.join(a.out, RESULTS_PICKLE)
-    started = time.time()
-    if a.from_results:
-        with open(saved, "rb") as f:
-            report.write(a.out, *pickle.load(f))
-        print(f"[track as built] {a.out}/track_as_built.md rewritten from {saved}")
+    a = study_arguments(__doc__, RESULTS_PICKLE).parse_args()
+    if rewritten_from_results(a, RESULTS_PICKLE, report.write, "[track as built]", "track_as_built.md"):
         return 0
+    started = time.time()
     model = Model.load(a.fmu, None)
     cfg, p = (QUICK if a.quick else FULL).with_codes(model), model.start
     runner = Runner(a.fmu, a.jobs)
     results = run_all(runner, p, cfg)
     runner.pool.shutdown()
-    with open(saved, "wb") as f:
-        pickle.dump((p, cfg, results), f)
-    with Heartbeat("[track as built] report", unit=None, start="[track as built] writing the report and its figures"):
-        report.write(a.out, p, cfg, results)
+    save_and_write(a.out, RESULTS_PICKLE, (p, cfg, results), report.write, "[track as built]")
     print(f"[track as built] {a.out}/track_as_built.md written in {time.time() - started:.0f} s "
           f"({a.jobs} worker processes)")
     return 0

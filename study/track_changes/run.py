@@ -20,18 +20,17 @@ back in the order of the runs, so the report does not depend on the scheduling. 
 DIR/track_changes.md (the report), DIR/track_changes_findings.md (docs/results.md's block) and
 DIR/changes_*.png; the route files go to DIR/track_changes_routes/."""
 
-import argparse
 import math
 import os
-import pickle
 import sys
 import time
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from study.core.cli import rewritten_from_results, save_and_write, study_arguments
 from study.core.fmu import ENDLESS, NONLINEAR, THREE_LAYER, TWO_LAYER, Model, code_of
-from study.core.parallel import FmuRun, default_jobs, map_in_order, simulate
+from study.core.parallel import FmuRun, map_in_order, simulate
 from study.core.progress import Heartbeat
 
 SUPPORTS = (TWO_LAYER, THREE_LAYER)
@@ -409,30 +408,15 @@ def run_all(fmu, p, cfg, out, jobs):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--fmu", default="target/fmu/TrainTrack.fmu")
-    ap.add_argument("--out", default="out")
-    ap.add_argument("--quick", action="store_true")
-    ap.add_argument("--jobs", type=int, default=default_jobs(), help="worker processes (default 2)")
-    ap.add_argument("--from-results", action="store_true",
-                    help=f"do not simulate: rewrite the report and figures from DIR/{RESULTS_PICKLE}")
-    a = ap.parse_args()
+    a = study_arguments(__doc__, RESULTS_PICKLE).parse_args()
     from study.track_changes import report
-    os.makedirs(a.out, exist_ok=True)
-    saved = os.path.join(a.out, RESULTS_PICKLE)
-    started = time.time()
-    if a.from_results:
-        with open(saved, "rb") as f:
-            report.write(a.out, *pickle.load(f))
-        print(f"[track changes] {a.out}/track_changes.md rewritten from {saved}")
+    if rewritten_from_results(a, RESULTS_PICKLE, report.write, "[track changes]", "track_changes.md"):
         return 0
+    started = time.time()
     model = Model.load(a.fmu, None)
     cfg, p = (QUICK if a.quick else FULL).with_codes(model), model.start
     results, cpu = run_all(a.fmu, p, cfg, a.out, a.jobs)
-    with open(saved, "wb") as f:
-        pickle.dump((p, cfg, results), f)
-    with Heartbeat("[track changes] report", unit=None, start="[track changes] writing the report and its figures"):
-        report.write(a.out, p, cfg, results)
+    save_and_write(a.out, RESULTS_PICKLE, (p, cfg, results), report.write, "[track changes]")
     print(f"[track changes] {a.out}/track_changes.md written: {results['runs']} runs in "
           f"{time.time() - started:.0f} s ({a.jobs} worker processes, their runs {cpu:.0f} s of CPU time)")
     return 0
