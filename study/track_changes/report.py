@@ -164,42 +164,41 @@ def uniform_peak(rows, support, speed):
             if r["support"] == support and r["speed"] == speed and r["direction"] is None}
 
 
-def transition_table(rows, cfg, support):
+def zone_table(title, rows, cfg, support, cell):
+    """A table of the transition runs: a row per (ratio, ramp, direction), a column per speed, each
+    cell cell(run) of that case's run at that speed."""
     speeds = cfg.transition_speeds
-    out = [f"### {NAMES[support]}: peak force per wheel (kN) and its excess over the larger of the two uniform "
-           "tracks' (the soft one and the stiff one of that ratio) at the same speed", "",
-           "| ratio | ramp (m) | direction | " + " | ".join(f"{v:g} m/s" for v in speeds) + " |",
+    out = [title, "", "| ratio | ramp (m) | direction | " + " | ".join(f"{v:g} m/s" for v in speeds) + " |",
            "| --- | --- | --- | " + " | ".join("---" for _ in speeds) + " |"]
     for f in cfg.factors:
         for ramp in cfg.ramps:
             for d in (ONTO, OFF):
-                cells = []
-                for v in speeds:
-                    r = next(r for r in rows if (r["support"], r["factor"], r["ramp"], r["direction"], r["speed"])
-                             == (support, f, ramp, d, v))
-                    uniform = uniform_peak(rows, support, v)
-                    cells.append(f"{kn(r['wheel'])} ({pct(r['wheel'] / max(uniform[1.0], uniform[f]) - 1)})")
+                cells = [cell(next(r for r in rows if (r["support"], r["factor"], r["ramp"], r["direction"],
+                                                       r["speed"]) == (support, f, ramp, d, v))) for v in speeds]
                 out.append(f"| x{f:g} | {ramp:g} | {figures.DIRECTIONS[d]} | " + " | ".join(cells) + " |")
+    return out
+
+
+def transition_table(rows, cfg, support):
+    def cell(r):
+        uniform = uniform_peak(rows, support, r["speed"])
+        return f"{kn(r['wheel'])} ({pct(r['wheel'] / max(uniform[1.0], uniform[r['factor']]) - 1)})"
+
+    out = zone_table(f"### {NAMES[support]}: peak force per wheel (kN) and its excess over the larger of the two "
+                     "uniform tracks' (the soft one and the stiff one of that ratio) at the same speed",
+                     rows, cfg, support, cell)
     for f in (1.0,) + cfg.factors:
-        cells = [kn(uniform_peak(rows, support, v)[f]) for v in speeds]
+        cells = [kn(uniform_peak(rows, support, v)[f]) for v in cfg.transition_speeds]
         out.append(f"| uniform {'soft' if f == 1.0 else f'x{f:g}'} | - | - | " + " | ".join(cells) + " |")
     return out + [""]
 
 
 def deflection_excess_table(rows, cfg, support):
-    speeds = cfg.transition_speeds
-    out = [f"### {NAMES[support]}: the largest rail deflection under any axle in the zone over the uniform soft "
-           "track's at the same speed", "",
-           "| ratio | ramp (m) | direction | " + " | ".join(f"{v:g} m/s" for v in speeds) + " |",
-           "| --- | --- | --- | " + " | ".join("---" for _ in speeds) + " |"]
-    for f in cfg.factors:
-        for ramp in cfg.ramps:
-            for d in (ONTO, OFF):
-                cells = [pct(r["w_max"] / soft_deflection(rows, support, r["speed"]) - 1) for v in speeds
-                         for r in rows if (r["support"], r["factor"], r["ramp"], r["direction"], r["speed"])
-                         == (support, f, ramp, d, v)]
-                out.append(f"| x{f:g} | {ramp:g} | {figures.DIRECTIONS[d]} | " + " | ".join(cells) + " |")
-    return out + [""]
+    def cell(r):
+        return pct(r["w_max"] / soft_deflection(rows, support, r["speed"]) - 1)
+
+    return zone_table(f"### {NAMES[support]}: the largest rail deflection under any axle in the zone over the "
+                      "uniform soft track's at the same speed", rows, cfg, support, cell) + [""]
 
 
 def soft_deflection(rows, support, speed):
