@@ -150,6 +150,26 @@ fn dense_equilibrium(c: &Config, loads: &[(usize, f64)], voided: &[(usize, f64)]
     panic!("the dense active set did not settle");
 }
 
+/// The standing train of [`standing`] (axles over sleepers 12 and 8) against the dense static solve
+/// with the same voids: its rail deflections w, sleeper displacements z, which voided layers bear,
+/// and the FMU's largest difference from them over the 20 sleepers, over the peak |w|.
+fn against_the_dense_start(
+    c: &Config,
+    sim: &Simulation,
+    voided: &[(usize, f64)],
+) -> (Vec<f64>, Vec<f64>, Vec<bool>, f64) {
+    let q = c.axle_load();
+    let loads = [(2 * 12 + 1, q), (2 * 8 + 1, q)];
+    let (w, z, bears) = dense_equilibrium(c, &loads, voided);
+    let scale = w.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    let mut worst = 0.0_f64;
+    for i in 0..20 {
+        worst = worst.max((sim.sleeper_near(sleeper_x(i)).z - z[i]).abs() / scale);
+        worst = worst.max((sim.track_point(sleeper_x(i)).w - w[2 * i + 1]).abs() / scale);
+    }
+    (w, z, bears, worst)
+}
+
 /// A standing vehicle's front bogie on a 20-bay section, its front axle over sleeper 12 and its
 /// second axle over sleeper 8 (the rear bogie off the section, on rigid ground). Voids: sleeper 12
 /// alone with a gap that the load closes (0.2 mm) and one it does not (3 mm); sleepers 11..=13 with
@@ -162,16 +182,8 @@ fn a_standing_train_over_a_void_is_the_independent_static_solve_with_its_closing
         let c = standing(20, 12, &path);
         let sim = new_sim(&c);
         let q = c.axle_load();
-        let loads = [(2 * 12 + 1, q), (2 * 8 + 1, q)];
         let voided: Vec<(usize, f64)> = (first..=last).map(|i| (i, g)).collect();
-        let (w, z, bears) = dense_equilibrium(&c, &loads, &voided);
-        let scale = w.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
-        let mut worst = 0.0_f64;
-        for i in 0..20 {
-            let fmu = sim.sleeper_near(sleeper_x(i));
-            worst = worst.max((fmu.z - z[i]).abs() / scale);
-            worst = worst.max((sim.track_point(sleeper_x(i)).w - w[2 * i + 1]).abs() / scale);
-        }
+        let (_, z, bears, worst) = against_the_dense_start(&c, &sim, &voided);
         let (fmu_voids, fmu_bears) = sim.system().voids.as_ref().expect("the route voids sleepers");
         assert_eq!(fmu_voids.voids.len(), voided.len());
         assert_eq!(fmu_bears, &bears, "the same layers bear (gap {g})");
@@ -243,15 +255,9 @@ fn a_standing_train_over_a_void_under_the_rigid_and_nonlinear_laws_is_the_static
             };
             let sim = new_sim(&c);
             let q = c.axle_load();
-            let loads = [(2 * 12 + 1, q), (2 * 8 + 1, q)];
             let voided: Vec<(usize, f64)> = (first..=last).map(|i| (i, g)).collect();
-            let (w, z, bears) = dense_equilibrium(&c, &loads, &voided);
+            let (w, _, bears, worst) = against_the_dense_start(&c, &sim, &voided);
             let scale = w.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
-            let mut worst = 0.0_f64;
-            for i in 0..20 {
-                worst = worst.max((sim.sleeper_near(sleeper_x(i)).z - z[i]).abs() / scale);
-                worst = worst.max((sim.track_point(sleeper_x(i)).w - w[2 * i + 1]).abs() / scale);
-            }
             let (_, fmu_bears) = sim.system().voids.as_ref().expect("the route voids sleepers");
             assert_eq!(fmu_bears, &bears, "{contact:?}: the same layers bear (gap {g})");
             let (mut wheel, mut force) = (0.0_f64, 0.0_f64);
