@@ -238,14 +238,49 @@ impl SymBand {
 /// read one period's full rows, a few KB in L1, instead of streaming both bands every step. The
 /// repetition is found by comparing the rows exactly, so the product is the bands' own, bit for
 /// bit; a track that does not repeat (or a local difference) keeps its rows on the general path.
+///
+/// The period's rows are stored in groups of four rows, entry by entry (the group's k-th entries
+/// side by side), so that a group's rows are summed side by side in vector registers: each lane
+/// does the one row's operations in their order, so the bits are the row's.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PeriodicPair {
     half_band: usize,
     start: usize,
     stop: usize,
     period: usize,
-    /// For each row of one stored period: A[i][i-H..=i+H], then B[i][i-H..=i+H].
+    /// One stored period's rows A[i][i-H..=i+H], then B[i][i-H..=i+H], in the lane groups of
+    /// [`lane_groups`] ([`interleave_lanes`]).
     rows: Vec<f64>,
+}
+
+/// Rows of the periodic product summed side by side (two SSE2 registers per operation). The
+/// product was bound by its loads: a group loads each entry once for its rows and x once for
+/// its overlapping windows. Eight lanes measured no faster.
+const LANES: usize = 4;
+
+/// The lane groups of a period of `period` rows: (first row, lanes) for groups of 4, then one of
+/// 2 and one of 1 as the rest needs.
+fn lane_groups(period: usize) -> impl Iterator<Item = (usize, usize)> {
+    let fours = period / LANES * LANES;
+    let rest = period - fours;
+    let pair = (rest >= 2).then_some((fours, 2));
+    let single = (rest % 2 == 1).then_some((period - 1, 1));
+    (0..fours).step_by(LANES).map(|r| (r, LANES)).chain(pair).chain(single)
+}
+
+/// Full rows (each 2 (2H + 1) entries) regrouped for [`lane_groups`]: entry t of the group's lane
+/// l at `first * row_len + t * lanes + l`.
+fn interleave_lanes(rows: &[Vec<f64>]) -> Vec<f64> {
+    let row_len = rows.first().map_or(0, Vec::len);
+    let mut grouped = vec![0.0; rows.len() * row_len];
+    for (first, lanes) in lane_groups(rows.len()) {
+        for (l, row) in rows[first..first + lanes].iter().enumerate() {
+            for (t, &entry) in row.iter().enumerate() {
+                grouped[first * row_len + t * lanes + l] = entry;
+            }
+        }
+    }
+    grouped
 }
 
 /// The fewest rows of a stored period (short loops would cost more than they save).
@@ -292,7 +327,7 @@ impl PeriodicPair {
             start,
             stop: start + periods * period,
             period,
-            rows: interior[best.0..best.0 + period].concat(),
+            rows: interleave_lanes(&interior[best.0..best.0 + period]),
         }
     }
 
@@ -330,39 +365,60 @@ impl PeriodicPair {
         for i in (H..self.start).chain(self.stop..n - H) {
             out[i] += alpha * (a.interior_row_product::<H>(x, i) + b.interior_row_product::<H>(y, i));
         }
-        let w = 2 * H + 1;
+        let row_len = 2 * (2 * H + 1);
         for first in (self.start..self.stop).step_by(self.period) {
-            let rows = out[first..first + self.period]
-                .iter_mut()
-                .zip(self.rows.chunks_exact(2 * w));
-            for (k, (oi, r)) in rows.enumerate() {
-                let i = first + k;
-                let (ra, rb) = r.split_at(w);
-                out_row::<H>(oi, alpha, ra, &x[i - H..=i + H], rb, &y[i - H..=i + H]);
+            for (r, lanes) in lane_groups(self.period) {
+                let (i, group) = (first + r, &self.rows[r * row_len..]);
+                let (x, y) = (&x[i - H..], &y[i - H..]);
+                let out = &mut out[i..];
+                match lanes {
+                    LANES => out_rows::<H, LANES>(out, alpha, group, x, y),
+                    2 => out_rows::<H, 2>(out, alpha, group, x, y),
+                    _ => out_rows::<H, 1>(out, alpha, group, x, y),
+                }
             }
         }
     }
 }
 
-/// out += alpha (row_a · x + row_b · y) for full rows (A[i][i-H..=i+H]), summed as
-/// [`SymBand::interior_row_product`] sums: the upper band outward from the diagonal, then the
-/// lower band outward.
+/// out[l] += alpha (A's row l · x[l..] + B's row l · y[l..]) for the L rows of a lane group
+/// (`group` as [`PeriodicPair`] stores it; x and y from the first row's column i - H), each lane
+/// summed as [`SymBand::interior_row_product`] sums its row: the upper band outward from the
+/// diagonal, then the lower band outward.
 #[inline(always)]
-fn out_row<const H: usize>(out: &mut f64, alpha: f64, a: &[f64], x: &[f64], b: &[f64], y: &[f64]) {
-    let product = |r: &[f64], x: &[f64]| {
-        // Slices of a length known at compile time: no bounds check in the sums.
-        let (r, x) = (&r[..2 * H + 1], &x[..2 * H + 1]);
-        let mut upper = r[H] * x[H];
-        for d in 1..=H {
-            upper += r[H + d] * x[H + d];
+fn out_rows<const H: usize, const L: usize>(out: &mut [f64], alpha: f64, group: &[f64], x: &[f64], y: &[f64]) {
+    let w = 2 * H + 1;
+    // Slices of a length known at compile time: no bounds check in the sums.
+    let (out, group, x, y) = (&mut out[..L], &group[..2 * w * L], &x[..w + L - 1], &y[..w + L - 1]);
+    let (a, b) = group.split_at(w * L);
+    let (pa, pb) = (lanes_product::<H, L>(a, x), lanes_product::<H, L>(b, y));
+    for l in 0..L {
+        out[l] += alpha * (pa[l] + pb[l]);
+    }
+}
+
+/// One band's rows of a lane group (its entries t at `t * L + l`) times v[l..], each lane summed
+/// upper band outward from the diagonal, then the lower band outward.
+#[inline(always)]
+fn lanes_product<const H: usize, const L: usize>(entries: &[f64], v: &[f64]) -> [f64; L] {
+    let (entries, v) = (&entries[..(2 * H + 1) * L], &v[..2 * H + L]);
+    let mut upper = [0.0; L];
+    let mut lower = [0.0; L];
+    for l in 0..L {
+        upper[l] = entries[H * L + l] * v[H + l];
+        lower[l] = entries[(H - 1) * L + l] * v[H - 1 + l];
+    }
+    for k in H + 1..=2 * H {
+        for l in 0..L {
+            upper[l] += entries[k * L + l] * v[k + l];
         }
-        let mut lower = r[H - 1] * x[H - 1];
-        for m in 2..=H {
-            lower += r[H - m] * x[H - m];
+    }
+    for k in (0..H - 1).rev() {
+        for l in 0..L {
+            lower[l] += entries[k * L + l] * v[k + l];
         }
-        upper + lower
-    };
-    *out += alpha * (product(a, x) + product(b, y));
+    }
+    std::array::from_fn(|l| upper[l] + lower[l])
 }
 
 /// A = L D Lᵀ with unit lower-triangular banded L.
@@ -955,9 +1011,16 @@ mod tests {
 
     #[test]
     fn periodic_rows_give_the_bands_own_product_bit_for_bit() {
-        // Bands of half-band 6 repeating every 6 rows but near the ends (and at one row inside,
-        // which breaks the run: the longer side is stored), and a pair that does not repeat.
-        let (n, hb, p) = (200, 6, 6);
+        // Bands repeating every p rows but near the ends (and at one row inside, which breaks
+        // the run: the longer side is stored), and a pair that does not repeat; stored periods of
+        // 18, 16, 21 and 23 rows (lane groups of 4 and the rests of 2, none, 1, and 2 and 1).
+        for (hb, p) in [(6, 6), (3, 2), (6, 7), (5, 23)] {
+            periodic_product_is_the_bands(hb, p);
+        }
+    }
+
+    fn periodic_product_is_the_bands(hb: usize, p: usize) {
+        let n = 200;
         let band = |seed: f64, local: usize, drift: f64| {
             let mut m = SymBand::with_half_band(n, hb);
             for i in 0..n {
@@ -983,11 +1046,11 @@ mod tests {
             (band(2.0, 60, 0.0), band(-1.0, 60, 1e-3), false),
         ] {
             let pair = PeriodicPair::new(&a, &b, p);
-            assert_eq!(pair.period > 0, periodic);
+            assert_eq!(pair.period > 0, periodic, "half-band {hb}, period {p}");
             if periodic {
                 assert!(
                     pair.start > 60 && pair.stop - pair.start > n / 2,
-                    "{}..{}",
+                    "half-band {hb}, period {p}: {}..{}",
                     pair.start,
                     pair.stop
                 );
@@ -995,7 +1058,8 @@ mod tests {
             let (mut want, mut got) = (vec![0.5; n], vec![0.5; n]);
             SymBand::mul_add_pair(-1.0, &a, &x, &b, &y, &mut want);
             pair.mul_add(-1.0, &a, &x, &b, &y, &mut got);
-            assert_eq!(got, want);
+            let bits = |v: &[f64]| v.iter().map(|z| z.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&got), bits(&want), "half-band {hb}, period {p}");
         }
     }
 
