@@ -12,7 +12,7 @@ use super::inputs::Inputs;
 use super::irregularity::ProfilePoints;
 use super::response::{self, BodyResponse, SleeperResponse, TrackPoint, VehicleResponse, WheelsetResponse};
 use super::solver::{SetupError, StepFailure, Steppers};
-use super::state::{Bounded, Clock, ContactMisfit, OutOfBounds, State, Unsettled};
+use super::state::{Bounded, Clock, ContactMisfit, OutOfBounds, State, TrackScreen, Unsettled};
 use super::system::System;
 use super::track::window::RouteUnderWindow;
 use super::track::Support;
@@ -445,13 +445,14 @@ impl Simulation {
     /// the solver. A step whose contact iteration does not converge is retried as shorter substeps.
     fn advance(&mut self, h: f64, time: f64) -> Result<(), StepError> {
         self.follow_train(h);
-        match self.solve_over_voids(h) {
+        let track = match self.solve_over_voids(h) {
             Err(StepFailure::NotConverged { .. } | StepFailure::BearingNotConverged { .. }) => {
-                self.substeps(h, time)?
+                self.substeps(h, time)?;
+                TrackScreen::Pending
             }
             other => other.map_err(|e| self.failure(time, e))?,
-        }
-        match self.state.settle(&self.system, h) {
+        };
+        match self.state.settle(&self.system, h, track) {
             Ok(()) => Ok(()),
             Err(Unsettled::NonFinite) => Err(StepError::NonFinite { time }),
             Err(Unsettled::Beyond(out)) => Err(self.diverged(time, out)),
@@ -536,7 +537,7 @@ impl Simulation {
     /// One internal step over voided sleepers (model.md 2e): solved for the bearing layers of
     /// the step's start, then again from the start for the set the end state gives, until the
     /// two agree (each solve iterates the wheels' contact set inside it).
-    fn solve_over_voids(&mut self, h: f64) -> Result<(), StepFailure> {
+    fn solve_over_voids(&mut self, h: f64) -> Result<TrackScreen, StepFailure> {
         let Some((voids, bearing)) = &self.system.voids else {
             return self.solve_step(h);
         };
@@ -552,14 +553,14 @@ impl Simulation {
                 let origin = self.system.matrices.origin;
                 assemble(&mut self.system, origin);
             }
-            self.solve_step(h)?;
+            let track = self.solve_step(h)?;
             let Some((voids, bearing)) = &self.system.voids else {
                 unreachable!("voids are kept")
             };
             voids.bearing(&self.state.q, &self.state.qd, &mut self.bearing_found);
             changed = *bearing != self.bearing_found;
             if !changed {
-                return Ok(());
+                return Ok(track);
             }
             self.state.copy_from(&self.void_start);
         }
@@ -583,7 +584,7 @@ impl Simulation {
         }
     }
 
-    fn solve_step(&mut self, h: f64) -> Result<(), StepFailure> {
+    fn solve_step(&mut self, h: f64) -> Result<TrackScreen, StepFailure> {
         if self.stale_steppers {
             self.steppers = Steppers::new(&self.system).map_err(StepFailure::Setup)?;
             self.stale_steppers = false;
@@ -607,12 +608,12 @@ impl Simulation {
             &state.in_contact,
         );
         let in_use = sys.refinement.step(state.refinement);
-        self.steppers.advance(sys, h, in_use, &mut self.contacts, state)?;
+        let track = self.steppers.advance(sys, h, in_use, &mut self.contacts, state)?;
         state.motion = motion;
         for (flag, contact) in state.in_contact.iter_mut().zip(&self.contacts.axles) {
             *flag = contact.in_contact;
         }
-        Ok(())
+        Ok(track)
     }
 
     fn failure(&self, time: f64, e: StepFailure) -> StepError {

@@ -6,6 +6,7 @@
 use super::contact::ContactSet;
 use super::inputs::{self, Inputs};
 use super::limits::{MAX_TRAIN_ACCELERATION, MAX_VEHICLES};
+use super::numerics::newmark::Newmark;
 use super::system::System;
 use super::track::window::Window;
 use super::train::TrainMotion;
@@ -216,10 +217,17 @@ impl State {
     /// state) are flushed and screened in one pass: a deflection and velocity within their
     /// (finite) bounds are finite, and so is their sum, so a step that passes the screen (every
     /// step but a failing one) needs no second look; one that does not gets the full checks.
-    pub fn settle(&mut self, sys: &System, h: f64) -> Result<(), Unsettled> {
+    /// `track` says whether the stepper's end-of-step pass ([`Self::correct_track`]) has already
+    /// flushed and screened the track's vectors.
+    pub fn settle(&mut self, sys: &System, h: f64, track: TrackScreen) -> Result<(), Unsettled> {
         let tiny = sys.config.solver.flush_below;
-        let track = [&mut self.q, &mut self.qd, &mut self.qdd];
-        let screened = settle_track(track, &sys.dof_bounds.track, tiny, h);
+        let screened = match track {
+            TrackScreen::Done { within } => within,
+            TrackScreen::Pending => {
+                let track = [&mut self.q, &mut self.qd, &mut self.qdd];
+                settle_track(track, &sys.dof_bounds.track, tiny, h)
+            }
+        };
         for v in [&mut self.x, &mut self.xd, &mut self.xdd, &mut self.p] {
             flush(v, tiny);
         }
@@ -231,6 +239,44 @@ impl State {
         }
         self.beyond_bounds(sys, h)
             .map_or(Ok(()), |out| Err(Unsettled::Beyond(out)))
+    }
+
+    /// The track's end of an internal step of nm.h from its predictors (q*, q̇*) and increment d:
+    /// the Newmark corrector, flushed and screened as [`Self::settle`] would flush and screen it,
+    /// in the one pass that writes it (the track's vectors are read once per step, not twice).
+    pub fn correct_track(&mut self, sys: &System, nm: &Newmark, [q_pred, v_pred, d]: [&[f64]; 3]) -> TrackScreen {
+        let (tiny, bound) = (sys.config.solver.flush_below, &sys.dof_bounds.track[..]);
+        let end = |x_pred, v_pred, d| {
+            let (w, v, a) = nm.correct(x_pred, v_pred, d);
+            [flushed(w, tiny), flushed(v, tiny), flushed(a, tiny)]
+        };
+        let n = bound.len();
+        let whole = n - n % 4;
+        let mut screen = Screen::default();
+        let from = (q_pred[..whole].chunks_exact(4))
+            .zip(v_pred[..whole].chunks_exact(4))
+            .zip(d[..whole].chunks_exact(4));
+        let to = (self.q[..whole].chunks_exact_mut(4))
+            .zip(self.qd[..whole].chunks_exact_mut(4))
+            .zip(self.qdd[..whole].chunks_exact_mut(4));
+        for ((((xp, vp), dk), ((w, v), a)), limit) in from.zip(to).zip(bound.chunks_exact(4)) {
+            // Screened from registers, not read back from the stores (whose 8-byte writes a
+            // vector load cannot forward from).
+            let (mut w4, mut v4, mut a4) = ([0.0; 4], [0.0; 4], [0.0; 4]);
+            for k in 0..4 {
+                [w4[k], v4[k], a4[k]] = end(xp[k], vp[k], dk[k]);
+            }
+            screen.add(&w4, &v4, &a4, limit, nm.h);
+            for (to, from) in [(w, &w4), (v, &v4), (a, &a4)] {
+                to.copy_from_slice(from);
+            }
+        }
+        for i in whole..n {
+            [self.q[i], self.qd[i], self.qdd[i]] = end(q_pred[i], v_pred[i], d[i]);
+        }
+        TrackScreen::Done {
+            within: screen.verdict([&self.q, &self.qd, &self.qdd], bound, whole, nm.h),
+        }
     }
 
     /// Sets every value below `tiny` in magnitude to zero (see `SolverSettings::flush_below`).
@@ -389,14 +435,11 @@ fn flushed(x: f64, tiny: f64) -> f64 {
     }
 }
 
-/// The track's vectors flushed and screened in one pass (four DOFs at a time, in straight-line
-/// code that vectorizes): true when every deflection and every velocity times h is within its
-/// DOF's bound (a NaN is not) and the velocities and accelerations sum as [`sum_is_finite`] sums
-/// them to finite numbers (the deflections' sum is at most the DOFs times their bound).
+/// The track's vectors flushed and screened in one pass (see [`Screen`]).
 fn settle_track([q, qd, qdd]: [&mut Vec<f64>; 3], bound: &[f64], tiny: f64, h: f64) -> bool {
     let n = bound.len();
     let whole = n - n % 4;
-    let (mut sums, mut outside) = ([[0.0; 4]; 2], [false; 4]);
+    let mut screen = Screen::default();
     let rows = q[..whole]
         .chunks_exact_mut(4)
         .zip(qd[..whole].chunks_exact_mut(4))
@@ -408,23 +451,60 @@ fn settle_track([q, qd, qdd]: [&mut Vec<f64>; 3], bound: &[f64], tiny: f64, h: f
                 *xk = flushed(*xk, tiny);
             }
         }
-        for k in 0..4 {
-            outside[k] |= !((w[k].abs() <= limit[k]) & (v[k].abs() * h <= limit[k]));
-            sums[0][k] += v[k];
-            sums[1][k] += a[k];
-        }
+        screen.add(w, v, a, limit, h);
     }
-    let mut within = !outside.contains(&true);
     for i in whole..n {
         (q[i], qd[i], qdd[i]) = (flushed(q[i], tiny), flushed(qd[i], tiny), flushed(qdd[i], tiny));
-        within &= (q[i].abs() <= bound[i]) & (qd[i].abs() * h <= bound[i]);
     }
-    let tails: [f64; 2] = [qd[whole..n].iter().sum(), qdd[whole..n].iter().sum()];
-    within
-        && sums
-            .iter()
-            .zip(tails)
-            .all(|(acc, tail)| (acc[0] + acc[1] + acc[2] + acc[3] + tail).is_finite())
+    screen.verdict([q, qd, qdd], bound, whole, h)
+}
+
+/// The screen of the track's flushed end-of-step values, four DOFs at a time (straight-line code
+/// that vectorizes): whether every deflection and every velocity times h is within its DOF's
+/// bound (a NaN is not), and the velocities' and accelerations' running sums.
+#[derive(Default)]
+struct Screen {
+    outside: [bool; 4],
+    sums: [[f64; 4]; 2],
+}
+
+impl Screen {
+    #[inline(always)]
+    fn add(&mut self, w: &[f64], v: &[f64], a: &[f64], limit: &[f64], h: f64) {
+        for k in 0..4 {
+            self.outside[k] |= !((w[k].abs() <= limit[k]) & (v[k].abs() * h <= limit[k]));
+            self.sums[0][k] += v[k];
+            self.sums[1][k] += a[k];
+        }
+    }
+
+    /// The verdict once the chunks up to `whole` are added, the last DOFs (fewer than four)
+    /// screened one by one: true when every DOF is within its bound and the velocities and
+    /// accelerations sum as [`sum_is_finite`] sums them to finite numbers (the deflections' sum is
+    /// at most the DOFs times their bound).
+    fn verdict(&self, [q, qd, qdd]: [&[f64]; 3], bound: &[f64], whole: usize, h: f64) -> bool {
+        let n = bound.len();
+        let mut within = !self.outside.contains(&true);
+        for i in whole..n {
+            within &= (q[i].abs() <= bound[i]) & (qd[i].abs() * h <= bound[i]);
+        }
+        let tails: [f64; 2] = [qd[whole..n].iter().sum(), qdd[whole..n].iter().sum()];
+        within
+            && self
+                .sums
+                .iter()
+                .zip(tails)
+                .all(|(acc, tail)| (acc[0] + acc[1] + acc[2] + acc[3] + tail).is_finite())
+    }
+}
+
+/// Whether a step's end has had its track's vectors flushed and screened.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TrackScreen {
+    /// By the stepper as it wrote them ([`State::correct_track`]), with the screen's verdict.
+    Done { within: bool },
+    /// Not yet: [`State::settle`] does it.
+    Pending,
 }
 
 /// Four running sums, so that the additions do not wait on each other.
@@ -534,7 +614,7 @@ mod tests {
             let (mut once, mut thrice) = (start.clone(), start.clone());
             perturb(&mut once);
             perturb(&mut thrice);
-            let verdict = once.settle(&sys, h);
+            let verdict = once.settle(&sys, h, TrackScreen::Pending);
             assert_eq!(verdict, settled_by_three_passes(&mut thrice, &sys, h), "{name}");
             let bits = |s: &State| {
                 [&s.q, &s.qd, &s.qdd, &s.x, &s.p].map(|v| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>())
@@ -542,6 +622,72 @@ mod tests {
             assert_eq!(bits(&once), bits(&thrice), "{name}");
             let expect_ok = matches!(*name, "as it starts" | "tiny values, flushed" | "a velocity within it");
             assert_eq!(verdict.is_ok(), expect_ok, "{name}: {verdict:?}");
+        }
+    }
+
+    /// The fused end-of-step pass (corrector, flush, screen) against the corrector followed by
+    /// settle's own track pass: the same vectors bit for bit and the same verdicts, for ends that
+    /// pass, flush, are not finite or leave their bounds (in the whole chunks and in the tail).
+    #[test]
+    fn the_fused_corrector_gives_the_corrector_then_settle_bit_for_bit() {
+        use crate::model::config::Config;
+        use crate::model::contact::ContactSet;
+        let sys = System::new(&Config::default()).unwrap();
+        let mut contacts = ContactSet::new(sys.law, sys.train.axles(), sys.train.axle_load);
+        let start = State::at_start(&sys, &mut contacts, &Inputs::zero());
+        let (n, h) = (start.q.len(), 1e-4);
+        let nm = Newmark::new(h);
+        let bound = |i: usize| sys.dof_bounds.track[i];
+        let wave = |i: usize, f: f64| 1e-6 * (f * i as f64).sin();
+        let ends = || {
+            [
+                (0..n).map(|i| wave(i, 0.3)).collect::<Vec<f64>>(),
+                (0..n).map(|i| wave(i, 0.7)).collect(),
+                (0..n).map(|i| 1e-3 * wave(i, 1.1)).collect(),
+            ]
+        };
+        type Perturbation<'a> = Box<dyn Fn(&mut [Vec<f64>; 3]) + 'a>;
+        let cases: Vec<(&str, Perturbation)> = vec![
+            ("within", Box::new(|_| {})),
+            (
+                "tiny, flushed",
+                Box::new(move |[q, v, d]| (q[5], v[n - 1], d[2]) = (1e-160, -1e-170, 1e-166)),
+            ),
+            ("a NaN increment", Box::new(|[_, _, d]| d[7] = f64::NAN)),
+            (
+                "a NaN velocity in the tail",
+                Box::new(move |[_, v, _]| v[n - 1] = f64::NAN),
+            ),
+            (
+                "accelerations whose sum overflows",
+                Box::new(|[_, _, d]| (d[4], d[8]) = (1e300, 1e300)),
+            ),
+            ("a deflection beyond", Box::new(move |[q, _, _]| q[9] = -1.5 * bound(9))),
+            (
+                "a tail deflection beyond",
+                Box::new(move |[q, _, _]| q[n - 2] = 3.0 * bound(n - 2)),
+            ),
+            (
+                "a velocity beyond",
+                Box::new(move |[_, v, _]| v[10] = 2.0 * bound(10) / h),
+            ),
+        ];
+        for (name, perturb) in &cases {
+            let mut from = ends();
+            perturb(&mut from);
+            let [q_pred, v_pred, d] = &from;
+            let (mut fused, mut apart) = (start.clone(), start.clone());
+            let track = fused.correct_track(&sys, &nm, [q_pred, v_pred, d]);
+            let verdict = fused.settle(&sys, h, track);
+            nm.correct_all(q_pred, v_pred, d, &mut apart.q, &mut apart.qd, &mut apart.qdd);
+            assert_eq!(verdict, apart.settle(&sys, h, TrackScreen::Pending), "{name}");
+            let bits = |s: &State| [&s.q, &s.qd, &s.qdd].map(|v| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>());
+            assert_eq!(bits(&fused), bits(&apart), "{name}");
+            assert_eq!(
+                verdict.is_ok(),
+                matches!(*name, "within" | "tiny, flushed"),
+                "{name}: {verdict:?}"
+            );
         }
     }
 

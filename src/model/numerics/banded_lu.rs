@@ -98,12 +98,18 @@ impl BandedLu {
                 }
             }
             let inv = 1.0 / a[at(k, k)];
+            let end = last(k, reach);
             for i in k + 1..=last(k, kl) {
                 let l = a[at(i, k)] * inv;
                 a[at(i, k)] = l;
                 if l != 0.0 {
-                    for j in k + 1..=last(k, reach) {
-                        a[at(i, j)] -= l * a[at(k, j)];
+                    // Row k's entries k + 1..=end lie before row i's in the storage: two slices,
+                    // so that the update runs without a bounds check per entry.
+                    let (pivot_row, below) = a.split_at_mut(at(k, end) + 1);
+                    let from = at(i, k + 1) - pivot_row.len();
+                    let target = &mut below[from..from + end - k];
+                    for (x, p) in target.iter_mut().zip(&pivot_row[at(k, k + 1)..]) {
+                        *x -= l * p;
                     }
                 }
             }
@@ -125,8 +131,10 @@ impl BandedLu {
         }
         for i in (0..n).rev() {
             let mut s = b[i];
-            for j in i + 1..=last(i, self.upper) {
-                s -= a[self.at(i, j)] * b[j];
+            let end = last(i, self.upper);
+            let row = &a[self.at(i, i) + 1..self.at(i, end) + 1];
+            for (aij, bj) in row.iter().zip(&b[i + 1..=end]) {
+                s -= aij * bj;
             }
             b[i] = s / a[self.at(i, i)];
         }

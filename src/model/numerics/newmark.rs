@@ -37,8 +37,10 @@ impl Newmark {
 
     /// Predictors of a whole state.
     pub fn predict_all(&self, x: &[f64], xd: &[f64], xdd: &[f64], x_pred: &mut [f64], v_pred: &mut [f64]) {
-        for i in 0..x.len() {
-            (x_pred[i], v_pred[i]) = self.predict(x[i], xd[i], xdd[i]);
+        // Zipped, not indexed: no bounds check per entry, so the loop vectorizes.
+        let from = x.iter().zip(xd).zip(xdd);
+        for (((x, xd), xdd), (xp, vp)) in from.zip(x_pred.iter_mut().zip(v_pred)) {
+            (*xp, *vp) = self.predict(*x, *xd, *xdd);
         }
     }
 
@@ -57,8 +59,10 @@ impl Newmark {
         xd: &mut [f64],
         xdd: &mut [f64],
     ) {
-        for i in 0..d.len() {
-            (x[i], xd[i], xdd[i]) = self.correct(x_pred[i], v_pred[i], d[i]);
+        // Zipped, not indexed, as in predict_all.
+        let from = x_pred.iter().zip(v_pred).zip(d);
+        for (((xp, vp), d), ((x, xd), xdd)) in from.zip(x.iter_mut().zip(xd.iter_mut()).zip(xdd)) {
+            (*x, *xd, *xdd) = self.correct(*xp, *vp, *d);
         }
     }
 }

@@ -33,7 +33,7 @@ use crate::model::numerics::banded_lu::BandedLu;
 use crate::model::numerics::newmark::Newmark;
 use crate::model::rail::{AtWheel, RailMotion};
 use crate::model::settings::SolverSettings;
-use crate::model::state::State;
+use crate::model::state::{State, TrackScreen};
 use crate::model::system::System;
 use crate::model::track::{Shape, Track};
 use crate::model::train::{vehicle_axles, vehicle_dof, vehicle_dofs, Axle};
@@ -185,8 +185,14 @@ impl FastStepper {
     }
 
     /// One Newmark step of length nm.h to the contact set's instant, the contact law iterated to
-    /// convergence; the contact set ends with the converged contact states.
-    pub fn advance(&mut self, sys: &System, contacts: &mut ContactSet, state: &mut State) -> Result<(), StepFailure> {
+    /// convergence; the contact set ends with the converged contact states and the track's end
+    /// flushed and screened.
+    pub fn advance(
+        &mut self,
+        sys: &System,
+        contacts: &mut ContactSet,
+        state: &mut State,
+    ) -> Result<TrackScreen, StepFailure> {
         self.fill_inverse(&contacts.on_track);
         self.open_layers
             .follow(sys, &self.nm, &self.factor, &mut self.inverse, self.span)
@@ -213,8 +219,7 @@ impl FastStepper {
                 axle: self.worst_axle(contacts),
             });
         }
-        self.finish(sys, contacts, state);
-        Ok(())
+        Ok(self.finish(sys, contacts, state))
     }
 
     /// For a band computed on demand, its rows that this step reads (those of the on-track axles'
@@ -366,7 +371,7 @@ impl FastStepper {
             let t_all = &ws.blocks[j.vehicle];
             let (first, end) = ws.own[a];
             for (c, (l, _)) in on_track.iter().enumerate().take(end).skip(first) {
-                let t = t_all.map(|b| b[(j.wheelset, l.wheelset)]);
+                let t = entries(t_all, j.wheelset, l.wheelset);
                 let (lo, hi) = ws.reach[c];
                 let row = ws.row_start[c]..ws.row_start[c] + hi + 1 - lo;
                 if derivatives {
@@ -400,7 +405,7 @@ impl FastStepper {
             let mut rhs = sys.train.axle_load + ws.vehicles[j.vehicle].p_known[j.wheelset];
             let (first, end) = ws.own[a];
             for (c, (l, _)) in on_track.iter().enumerate().take(end).skip(first) {
-                let t = t_all.map(|b| b[(j.wheelset, l.wheelset)]);
+                let t = entries(t_all, j.wheelset, l.wheelset);
                 let u0 = ws.u0[c];
                 rhs -= if derivatives {
                     t[0] * u0.value + t[1] * u0.slope + t[2] * u0.curvature
@@ -486,8 +491,9 @@ impl FastStepper {
     }
 
     /// d = z0 + A⁻¹ Φᵀ g (one column of the band of A⁻¹ per shape-function entry: the track's
-    /// response to the axle forces is local), the Newmark corrector, the vehicles' new state.
-    fn finish(&mut self, sys: &System, contacts: &ContactSet, state: &mut State) {
+    /// response to the axle forces is local), the Newmark corrector (the track's flushed and
+    /// screened as it is written), the vehicles' new state.
+    fn finish(&mut self, sys: &System, contacts: &ContactSet, state: &mut State) -> TrackScreen {
         let ws = &mut self.ws;
         for (a, (_, s)) in contacts.on_track.iter().enumerate() {
             let coefficients = s.n.map(|nb| nb * ws.g[a]);
@@ -496,14 +502,7 @@ impl FastStepper {
         }
         let m = contacts.on_track.len();
         self.open_layers.correct_response(&self.inverse, &ws.g[..m], &mut ws.z);
-        self.nm.correct_all(
-            &ws.q_pred,
-            &ws.v_pred,
-            &ws.z,
-            &mut state.q,
-            &mut state.qd,
-            &mut state.qdd,
-        );
+        let track = state.correct_track(sys, &self.nm, [&ws.q_pred, &ws.v_pred, &ws.z]);
         for iv in 0..sys.train.vehicles {
             let step = &ws.steps[iv];
             state.x[vehicle_dofs(iv)].copy_from_slice(step.x.as_slice());
@@ -511,7 +510,15 @@ impl FastStepper {
             state.xdd[vehicle_dofs(iv)].copy_from_slice(step.xdd.as_slice());
             state.p[vehicle_axles(iv)].copy_from_slice(step.p.as_slice());
         }
+        track
     }
+}
+
+/// Entry (i, k) of each of a vehicle's blocks [T0, T1, T2], read through a reference (an array's
+/// `map` would copy the three 4x4 blocks first: 384 bytes per axle pair, twice a step).
+#[inline(always)]
+fn entries(blocks: &[Matrix4; 3], i: usize, k: usize) -> [f64; 3] {
+    blocks.each_ref().map(|b| b[(i, k)])
 }
 
 /// The track's step matrix factored, the width of the band of its inverse that the step needs,

@@ -9,7 +9,7 @@ pub mod reference;
 use super::contact::ContactSet;
 use super::numerics::newmark::Newmark;
 use super::settings::{SolverKind, SolverSettings};
-use super::state::State;
+use super::state::{State, TrackScreen};
 use super::system::System;
 use fast::{Band, FastStepper};
 use std::fmt;
@@ -157,11 +157,11 @@ impl Steppers {
         in_use: f64,
         contacts: &mut ContactSet,
         state: &mut State,
-    ) -> Result<(), StepFailure> {
+    ) -> Result<TrackScreen, StepFailure> {
         let i = self.index_for(sys, h, in_use).map_err(StepFailure::Setup)?;
         match &mut self.cache[i].1 {
             Stepper::Fast(fast) => fast.advance(sys, contacts, state),
-            Stepper::Reference(nm) => reference::advance(sys, nm, contacts, state),
+            Stepper::Reference(nm) => reference::advance(sys, nm, contacts, state).map(|()| TrackScreen::Pending),
         }
     }
 
