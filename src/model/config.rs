@@ -144,7 +144,7 @@ impl Config {
 
     /// The contact law these parameters choose, or why it cannot run.
     pub fn contact_law(&self) -> Result<ContactLaw, ConfigError> {
-        ContactLaw::new(self.contact, self.kh, self.ch)
+        ContactLaw::new(self.contact, self.kh, self.ch, self.axle_load())
     }
 
     fn validate_stability(&self, law: ContactLaw) -> Result<(), ConfigError> {

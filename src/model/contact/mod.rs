@@ -68,8 +68,10 @@ pub enum ContactLaw {
     /// R = max(0, Q + kH δ): a linear spring that carries no tension; the wheel lifts off when R
     /// would be negative and then flies (P = -Q) until it lands.
     OneWayHertz { kh: f64 },
-    /// R = C_H max(0, δ0 + δ)^(3/2) with δ0 = (Q / C_H)^(2/3): Hertz's law, one-way.
-    NonlinearHertz { ch: f64 },
+    /// R = C_H max(0, δ0 + δ)^(3/2) with δ0 = (Q / C_H)^(2/3): Hertz's law, one-way. δ0 is
+    /// computed once, for the axle load Q the law is built for (its methods' q): the solvers ask
+    /// the law of every wheel in every iteration, and a cube root each time was 7 % of a step.
+    NonlinearHertz { ch: f64, d0: f64 },
 }
 
 /// A spring law linearised at one wheel for one iteration of a step: P = offset + stiffness δ.
@@ -80,15 +82,19 @@ pub struct Spring {
 }
 
 impl ContactLaw {
-    /// The law of a model with linear stiffness kH and Hertz constant C_H, or why it cannot run.
-    pub fn new(model: ContactModel, kh: f64, ch: f64) -> Result<Self, ConfigError> {
+    /// The law of a model with linear stiffness kH and Hertz constant C_H under the axle load Q,
+    /// or why it cannot run.
+    pub fn new(model: ContactModel, kh: f64, ch: f64, q: f64) -> Result<Self, ConfigError> {
         in_range("kH", kh)?;
         in_range("CH", ch)?;
         Ok(match model {
             ContactModel::TwoWayHertz => Self::TwoWayHertz { kh },
             ContactModel::Rigid => Self::Rigid,
             ContactModel::OneWayHertz => Self::OneWayHertz { kh },
-            ContactModel::NonlinearHertz => Self::NonlinearHertz { ch },
+            ContactModel::NonlinearHertz => Self::NonlinearHertz {
+                ch,
+                d0: static_compression(ch, q),
+            },
         })
     }
 
@@ -123,9 +129,9 @@ impl ContactLaw {
         match self {
             Self::TwoWayHertz { kh } => kh * delta,
             Self::OneWayHertz { kh } => (q + kh * delta).max(0.0) - q,
-            Self::NonlinearHertz { ch } => {
+            Self::NonlinearHertz { ch, d0 } => {
                 // x^(3/2) as x sqrt(x): this runs for every wheel in every iteration.
-                let squeeze = (static_compression(ch, q) + delta).max(0.0);
+                let squeeze = (d0 + delta).max(0.0);
                 ch * squeeze * squeeze.sqrt() - q
             }
             Self::Rigid => 0.0,
@@ -138,17 +144,17 @@ impl ContactLaw {
         match self {
             Self::TwoWayHertz { .. } | Self::Rigid => true,
             Self::OneWayHertz { kh } => q + kh * delta > 0.0,
-            Self::NonlinearHertz { ch } => static_compression(ch, q) + delta > 0.0,
+            Self::NonlinearHertz { d0, .. } => d0 + delta > 0.0,
         }
     }
 
-    /// [`Self::touches`] and [`Self::force`] at once, the same values: the nonlinear law's δ0 (a
-    /// cube root) computed once, for the solvers' iteration, which asks both of every wheel.
+    /// [`Self::touches`] and [`Self::force`] at once, the same values, for the solvers' iteration,
+    /// which asks both of every wheel.
     #[inline]
     pub fn touches_and_force(self, delta: f64, q: f64) -> (bool, f64) {
         match self {
-            Self::NonlinearHertz { ch } => {
-                let squeeze = static_compression(ch, q) + delta;
+            Self::NonlinearHertz { ch, d0 } => {
+                let squeeze = d0 + delta;
                 let held = squeeze.max(0.0);
                 (squeeze > 0.0, ch * held * held.sqrt() - q)
             }
@@ -165,8 +171,8 @@ impl ContactLaw {
         self.touches_and_spring(delta, q).1
     }
 
-    /// [`Self::touches`] and [`Self::spring`] at once: the nonlinear law's δ0 (a cube root)
-    /// computed once, for the solvers' linearisation of every wheel at the start of a step.
+    /// [`Self::touches`] and [`Self::spring`] at once, for the solvers' linearisation of every
+    /// wheel at the start of a step.
     #[inline]
     pub fn touches_and_spring(self, delta: f64, q: f64) -> (bool, Spring) {
         let free = Spring {
@@ -188,8 +194,8 @@ impl ContactLaw {
                     offset: 0.0,
                 },
             ),
-            Self::NonlinearHertz { ch } => {
-                let squeeze = static_compression(ch, q) + delta;
+            Self::NonlinearHertz { ch, d0 } => {
+                let squeeze = d0 + delta;
                 if squeeze > 0.0 {
                     let root = squeeze.sqrt();
                     let stiffness = 1.5 * ch * root;
@@ -215,7 +221,7 @@ impl ContactLaw {
         match self {
             Self::TwoWayHertz { kh } => p / kh,
             Self::OneWayHertz { kh } => p.max(-q) / kh,
-            Self::NonlinearHertz { ch } => static_compression(ch, (q + p).max(0.0)) - static_compression(ch, q),
+            Self::NonlinearHertz { ch, d0 } => static_compression(ch, (q + p).max(0.0)) - d0,
             Self::Rigid => 0.0,
         }
     }
@@ -240,8 +246,7 @@ impl ContactLaw {
                     0.5 * kh * lift * lift - q * (delta - lift)
                 }
             }
-            Self::NonlinearHertz { ch } => {
-                let d0 = static_compression(ch, q);
+            Self::NonlinearHertz { ch, d0 } => {
                 let stored = |d: f64| 0.4 * ch * (d0 + d).max(0.0).powf(2.5) - q * d;
                 stored(delta.max(-d0)) - 0.4 * ch * d0.powf(2.5) - q * (delta - delta.max(-d0))
             }
@@ -272,7 +277,7 @@ impl ContactLaw {
             Self::TwoWayHertz { kh } => format!("two-way Hertz, kH = {} N/m", number(kh)),
             Self::Rigid => "rigid".into(),
             Self::OneWayHertz { kh } => format!("one-way Hertz, kH = {} N/m", number(kh)),
-            Self::NonlinearHertz { ch } => format!("nonlinear Hertz, CH = {} N/m^1.5", number(ch)),
+            Self::NonlinearHertz { ch, .. } => format!("nonlinear Hertz, CH = {} N/m^1.5", number(ch)),
         }
     }
 }
@@ -308,11 +313,10 @@ impl InSeries {
         let f = self.flexibility;
         match self.law {
             ContactLaw::TwoWayHertz { kh } | ContactLaw::OneWayHertz { kh } => (delta - f * q) / (1.0 + kh * f),
-            ContactLaw::NonlinearHertz { ch } => {
+            ContactLaw::NonlinearHertz { ch, d0 } => {
                 // The squeeze x = δ0 + δ_c solves x + f C_H x^(3/2) = δ0 + δ: increasing and convex
                 // in x, so Newton from x = δ0 + δ (where the left side is too large) falls
                 // monotonically to the root.
-                let d0 = static_compression(ch, q);
                 let target = d0 + delta;
                 let mut x = target;
                 for _ in 0..SERIES_NEWTON_ITERATIONS {
@@ -703,29 +707,42 @@ impl Coupling {
 mod tests {
     use super::*;
 
+    /// The axle load the laws below are built for, N.
+    const Q: f64 = 1.3e5;
+
+    fn nonlinear(ch: f64) -> ContactLaw {
+        ContactLaw::new(ContactModel::NonlinearHertz, 1.4e8, ch, Q).unwrap()
+    }
+
     #[test]
     fn every_model_code_round_trips_and_every_law_refuses_a_bad_constant() {
         assert_eq!(
-            ContactLaw::new(ContactModel::TwoWayHertz, 1.4e8, 1e11),
+            ContactLaw::new(ContactModel::TwoWayHertz, 1.4e8, 1e11, Q),
             Ok(ContactLaw::TwoWayHertz { kh: 1.4e8 })
         );
-        assert_eq!(ContactLaw::new(ContactModel::Rigid, 1.4e8, 1e11), Ok(ContactLaw::Rigid));
         assert_eq!(
-            ContactLaw::new(ContactModel::OneWayHertz, 1.4e8, 1e11),
+            ContactLaw::new(ContactModel::Rigid, 1.4e8, 1e11, Q),
+            Ok(ContactLaw::Rigid)
+        );
+        assert_eq!(
+            ContactLaw::new(ContactModel::OneWayHertz, 1.4e8, 1e11, Q),
             Ok(ContactLaw::OneWayHertz { kh: 1.4e8 })
         );
         assert_eq!(
-            ContactLaw::new(ContactModel::NonlinearHertz, 1.4e8, 1e11),
-            Ok(ContactLaw::NonlinearHertz { ch: 1e11 })
+            ContactLaw::new(ContactModel::NonlinearHertz, 1.4e8, 1e11, Q),
+            Ok(ContactLaw::NonlinearHertz {
+                ch: 1e11,
+                d0: static_compression(1e11, Q)
+            })
         );
         assert_eq!(
-            ContactLaw::new(ContactModel::TwoWayHertz, -1.0, 1e11)
+            ContactLaw::new(ContactModel::TwoWayHertz, -1.0, 1e11, Q)
                 .unwrap_err()
                 .field,
             "kH"
         );
         assert_eq!(
-            ContactLaw::new(ContactModel::NonlinearHertz, 1.4e8, 0.0)
+            ContactLaw::new(ContactModel::NonlinearHertz, 1.4e8, 0.0, Q)
                 .unwrap_err()
                 .field,
             "CH"
@@ -734,11 +751,11 @@ mod tests {
 
     #[test]
     fn energies_are_the_integrals_of_the_forces() {
-        let q = 1.3e5;
+        let q = Q;
         for law in [
             ContactLaw::TwoWayHertz { kh: 1.4e8 },
             ContactLaw::OneWayHertz { kh: 1.4e8 },
-            ContactLaw::NonlinearHertz { ch: 1.695e11 },
+            nonlinear(1.695e11),
         ] {
             for delta in [-3e-3, -1e-3, -1e-4, 0.0, 2e-4, 1e-3] {
                 let n = 20_000;
@@ -758,11 +775,11 @@ mod tests {
 
     #[test]
     fn one_way_laws_carry_no_tension_and_linearise_to_their_tangent() {
-        let q = 1.3e5;
+        let q = Q;
         let one_way = ContactLaw::OneWayHertz { kh: 1.4e8 };
         assert_eq!(one_way.force(-1e-2, q), -q, "in flight R = 0");
         assert!(!one_way.touches(-1e-2, q) && one_way.touches(-1e-4, q));
-        let hertz = ContactLaw::NonlinearHertz { ch: 1.695e11 };
+        let hertz = nonlinear(1.695e11);
         assert!((hertz.force(0.0, q)).abs() < 1e-9 * q, "static compression carries Q");
         let s = hertz.spring(1e-5, q);
         let tangent = (hertz.force(1e-5 + 1e-9, q) - hertz.force(1e-5 - 1e-9, q)) / 2e-9;
