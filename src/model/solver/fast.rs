@@ -616,12 +616,10 @@ fn inverse_times_shape(inverse: &InverseBand, l: &Shape, k: &Shape) -> [f64; 4] 
     zn
 }
 
-/// Distance (in DOFs) beyond which every column of A⁻¹ has decayed below `tolerance` of its
-/// peak, probed at both ends and the middle of the track (there at every DOF of one period when
-/// a period holds more than one node's: rail, sleeper and ballast DOFs decay differently). The
-/// probes' columns are solved side by side, each as one solve of its own.
-fn decay_width(factor: &BandLdlt, track: &Track, tolerance: f64) -> usize {
-    let (n, free) = (factor.dim(), &track.free);
+/// The columns [`decay_width`] probes: the first and last free DOFs and, in the middle of the
+/// track, every DOF of one period when a period holds more than one node's.
+fn decay_probes(track: &Track, n: usize) -> Vec<usize> {
+    let free = &track.free;
     let first = free.iter().position(|&f| f).unwrap_or(0);
     let last = free.iter().rposition(|&f| f).unwrap_or(n - 1);
     let period = track.dofs_per_period();
@@ -630,7 +628,16 @@ fn decay_width(factor: &BandLdlt, track: &Track, tolerance: f64) -> usize {
     } else {
         n / 2..n / 2 + 1
     };
-    let probes: Vec<usize> = [first, last].into_iter().chain(middle).collect();
+    [first, last].into_iter().chain(middle).collect()
+}
+
+/// Distance (in DOFs) beyond which every column of A⁻¹ has decayed below `tolerance` of its
+/// peak, probed at both ends and the middle of the track (there at every DOF of one period when
+/// a period holds more than one node's: rail, sleeper and ballast DOFs decay differently). The
+/// probes' columns are solved side by side, each as one solve of its own.
+fn decay_width(factor: &BandLdlt, track: &Track, tolerance: f64) -> usize {
+    let n = factor.dim();
+    let probes = decay_probes(track, n);
     let mut width = 0;
     let mut columns = vec![[0.0; INVERSE_BLOCK]; n];
     for group in probes.chunks(INVERSE_BLOCK) {
@@ -776,17 +783,9 @@ mod tests {
 
     /// decay_width as one solve per probe.
     fn scalar_decay_width(factor: &BandLdlt, track: &Track, tolerance: f64) -> usize {
-        let (n, free) = (factor.dim(), &track.free);
-        let first = free.iter().position(|&f| f).unwrap_or(0);
-        let last = free.iter().rposition(|&f| f).unwrap_or(n - 1);
-        let period = track.dofs_per_period();
-        let middle = if period > 2 {
-            n / 2..(n / 2 + period).min(n)
-        } else {
-            n / 2..n / 2 + 1
-        };
+        let n = factor.dim();
         let mut width = 0;
-        for probe in [first, last].into_iter().chain(middle) {
+        for probe in decay_probes(track, n) {
             let mut column = vec![0.0; n];
             column[probe] = 1.0;
             factor.solve_in_place(&mut column);
