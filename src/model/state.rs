@@ -650,8 +650,14 @@ mod tests {
         let cases: Vec<(&str, Perturbation)> = vec![
             ("within", Box::new(|_| {})),
             (
+                // Every input of DOF 5 (a whole chunk) and of the last DOF (the tail) tiny, so
+                // that their corrected q, q̇, q̈ are below flush_below.
                 "tiny, flushed",
-                Box::new(move |[q, v, d]| (q[5], v[n - 1], d[2]) = (1e-160, -1e-170, 1e-166)),
+                Box::new(move |[q, v, d]| {
+                    for i in [5, n - 1] {
+                        (q[i], v[i], d[i]) = (1e-160, -1e-170, 1e-166);
+                    }
+                }),
             ),
             ("a NaN increment", Box::new(|[_, _, d]| d[7] = f64::NAN)),
             (
@@ -683,6 +689,11 @@ mod tests {
             assert_eq!(verdict, apart.settle(&sys, h, TrackScreen::Pending), "{name}");
             let bits = |s: &State| [&s.q, &s.qd, &s.qdd].map(|v| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>());
             assert_eq!(bits(&fused), bits(&apart), "{name}");
+            if *name == "tiny, flushed" {
+                for i in [5, n - 1] {
+                    assert_eq!([fused.q[i], fused.qd[i], fused.qdd[i]], [0.0; 3], "DOF {i} flushed");
+                }
+            }
             assert_eq!(
                 verdict.is_ok(),
                 matches!(*name, "within" | "tiny, flushed"),
