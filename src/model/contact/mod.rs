@@ -749,6 +749,39 @@ mod tests {
         );
     }
 
+    /// The solvers' combined calls give what the separate ones give: whether the wheel touches
+    /// and its force, bit for bit, on both sides of lift-off and at it.
+    #[test]
+    fn combined_calls_are_the_separate_ones() {
+        let laws = [
+            ContactLaw::TwoWayHertz { kh: 1.4e8 },
+            ContactLaw::Rigid,
+            ContactLaw::OneWayHertz { kh: 1.4e8 },
+            nonlinear(1.695e11),
+        ];
+        for law in laws {
+            let lift = match law {
+                ContactLaw::NonlinearHertz { d0, .. } => -d0,
+                ContactLaw::OneWayHertz { kh } => -Q / kh,
+                ContactLaw::TwoWayHertz { .. } | ContactLaw::Rigid => -1e-3,
+            };
+            for delta in [-3e-3, 1.5 * lift, lift, 0.5 * lift, 0.0, 2e-4] {
+                let (touches, spring) = law.touches_and_spring(delta, Q);
+                assert_eq!(touches, law.touches(delta, Q), "{law:?} at {delta}");
+                let (touches, force) = law.touches_and_force(delta, Q);
+                assert_eq!(touches, law.touches(delta, Q), "{law:?} at {delta}");
+                assert_eq!(force.to_bits(), law.force(delta, Q).to_bits(), "{law:?} at {delta}");
+                if touches && law != ContactLaw::Rigid {
+                    let linear = spring.offset + spring.stiffness * delta;
+                    assert!(
+                        (linear - force).abs() <= 1e-9 * Q,
+                        "{law:?} at {delta}: {linear} vs {force}"
+                    );
+                }
+            }
+        }
+    }
+
     #[test]
     fn energies_are_the_integrals_of_the_forces() {
         let q = Q;
