@@ -11,7 +11,7 @@ use super::contact::ContactSet;
 use super::inputs::Inputs;
 use super::irregularity::ProfilePoints;
 use super::response::{self, BodyResponse, SleeperResponse, TrackPoint, VehicleResponse, WheelsetResponse};
-use super::solver::{SetupError, StepFailure, Steppers};
+use super::solver::{Band, SetupError, StepFailure, Steppers};
 use super::state::{Bounded, Clock, ContactMisfit, OutOfBounds, State, TrackScreen, Unsettled};
 use super::system::System;
 use super::track::window::RouteUnderWindow;
@@ -237,13 +237,13 @@ impl Simulation {
     fn with(config: &Config, mut system: System) -> Result<Self, ConfigError> {
         let mut contacts = ContactSet::new(system.law, system.train.axles(), system.train.axle_load);
         let state = start_over_voids(&mut system, &mut contacts, &Inputs::zero())?;
-        let steppers = Steppers::new(&system).map_err(|e| setup_error(config, e))?;
         let route_window = match (&system.window, &system.route) {
             (Some(window), Some(route)) => {
                 Some(RouteUnderWindow::new(window, route, &config.track, state.window_start))
             }
             _ => None,
         };
+        let steppers = Steppers::new(&system, in_use_band(route_window.as_ref())).map_err(|e| setup_error(config, e))?;
         Ok(Self {
             route_window,
             stale_steppers: false,
@@ -586,7 +586,8 @@ impl Simulation {
 
     fn solve_step(&mut self, h: f64) -> Result<TrackScreen, StepFailure> {
         if self.stale_steppers {
-            self.steppers = Steppers::new(&self.system).map_err(StepFailure::Setup)?;
+            let band = in_use_band(self.route_window.as_ref());
+            self.steppers.rebuild(&self.system, band).map_err(StepFailure::Setup)?;
             self.stale_steppers = false;
         }
         let motion = self.state.motion.advanced(h, self.state.inputs.train_acceleration);
@@ -962,6 +963,18 @@ impl Simulation {
 /// Most solves of one internal step over voided sleepers (each a set of bearing layers), and most
 /// static solves of the start: a set is found in two or three.
 const MAX_BEARING_ITERATIONS: usize = 16;
+
+/// How the step in use computes its band of A⁻¹: whole where the route's support data under the
+/// window repeat from period to period (the band serves until they change: the uniform window's
+/// bits), on demand where they do not (the stepper is rebuilt at every shift that brings new
+/// data, and a step reads only the rows under its axles). A function of the data under the
+/// window alone, so that a restored state steps with the bands of the run it was taken from.
+fn in_use_band(route_window: Option<&RouteUnderWindow>) -> Band {
+    match route_window {
+        Some(under) if !under.support_repeats() => Band::OnDemand,
+        _ => Band::Whole,
+    }
+}
 
 /// The window's (or section's) matrices assembled again for the route under it and the voided
 /// layers that bear.

@@ -106,7 +106,13 @@ impl FastStepper {
         max_inverse_bytes: usize,
         band: Band,
     ) -> Result<Self, SetupError> {
-        let (factor, width) = factor_within(sys, &nm, settings, max_inverse_bytes)?;
+        let factored = Factored::new(sys, &nm, settings)?.within(max_inverse_bytes)?;
+        Self::with_factor(sys, nm, factored, band)
+    }
+
+    /// The stepper for step length nm.h from its track factor (the one a memory check made).
+    pub fn with_factor(sys: &System, nm: Newmark, factored: Factored, band: Band) -> Result<Self, SetupError> {
+        let Factored { factor, width, .. } = factored;
         let inverse = match band {
             Band::Whole => factor.inverse_band(width),
             Band::OnDemand => factor.inverse_on_demand(width),
@@ -162,12 +168,25 @@ impl FastStepper {
         settings: &SolverSettings,
         max_inverse_bytes: usize,
     ) -> Result<(), SetupError> {
-        let (factor, width) = factor_within(sys, &nm, settings, max_inverse_bytes)?;
+        let factored = Factored::new(sys, &nm, settings)?.within(max_inverse_bytes)?;
+        self.renew_with(sys, nm, factored, Band::OnDemand)
+    }
+
+    /// This stepper's buffers made the machinery of `factored`'s step (another step length, or
+    /// the same on a track assembled again under a shifted window; the same track size): an
+    /// on-demand band keeps its buffer, stale rows uncleared, since no row is read before it is
+    /// computed. The results are those of a stepper built from `factored`, bit for bit. On an
+    /// error the stepper must be dropped.
+    pub fn renew_with(&mut self, sys: &System, nm: Newmark, factored: Factored, band: Band) -> Result<(), SetupError> {
+        let Factored { factor, width, .. } = factored;
         self.coupling = sys
             .law
             .coupling(&sys.vehicle, &nm, sys.train.vehicles)
             .map_err(|_| SetupError::SingularVehicle)?;
-        factor.reuse_on_demand(&mut self.inverse, width);
+        match band {
+            Band::Whole => self.inverse = factor.inverse_band(width),
+            Band::OnDemand => factor.reuse_on_demand(&mut self.inverse, width),
+        }
         // As in new: a step's factor must not depend on whether its stepper was built or renewed.
         (self.nm, self.factor) = (nm, factor.interleaved(2 * width));
         self.open_layers.forget();
@@ -521,51 +540,49 @@ fn entries(blocks: &[Matrix4; 3], i: usize, k: usize) -> [f64; 3] {
     blocks.each_ref().map(|b| b[(i, k)])
 }
 
-/// The track's step matrix factored, the width of the band of its inverse that the step needs,
-/// and the bytes that band takes (computed before it is allocated).
-/// The factor and the inverse's width for a step of nm.h, refused if the band of A⁻¹ would take
-/// more than `max_inverse_bytes`.
-fn factor_within(
-    sys: &System,
-    nm: &Newmark,
-    settings: &SolverSettings,
-    max_inverse_bytes: usize,
-) -> Result<(BandLdlt, usize), SetupError> {
-    let (factor, width, bytes) = factor_and_band(sys, nm, settings)?;
-    if bytes > max_inverse_bytes {
-        return Err(SetupError::InverseTooLarge {
-            width,
-            dofs: factor.dim(),
-            bytes,
-            limit: max_inverse_bytes,
-        });
+/// The track's step matrix for one step length factored, the width of the band of its inverse
+/// that the step needs, and the bytes that band takes (known before it is allocated): one
+/// factorization serves the memory check and the stepper.
+pub struct Factored {
+    factor: BandLdlt,
+    width: usize,
+    bytes: usize,
+}
+
+impl Factored {
+    pub fn new(sys: &System, nm: &Newmark, settings: &SolverSettings) -> Result<Self, SetupError> {
+        let a = sys.stepped_matrices().effective(nm, &sys.track.free);
+        let factor = BandLdlt::factor_periodic(&a, sys.track.dofs_per_period()).map_err(|e| {
+            SetupError::TrackNotPositiveDefinite {
+                dof: e.row,
+                pivot: e.pivot,
+            }
+        })?;
+        let width = decay_width(&factor, &sys.track, settings.inverse_tolerance);
+        let bytes = factor
+            .dim()
+            .saturating_mul(2 * width + 1)
+            .saturating_mul(std::mem::size_of::<f64>());
+        Ok(Self { factor, width, bytes })
     }
-    Ok((factor, width))
-}
 
-fn factor_and_band(
-    sys: &System,
-    nm: &Newmark,
-    settings: &SolverSettings,
-) -> Result<(BandLdlt, usize, usize), SetupError> {
-    let a = sys.stepped_matrices().effective(nm, &sys.track.free);
-    let factor = BandLdlt::factor_periodic(&a, sys.track.dofs_per_period()).map_err(|e| {
-        SetupError::TrackNotPositiveDefinite {
-            dof: e.row,
-            pivot: e.pivot,
+    /// Bytes of the band of A⁻¹ for this step.
+    pub fn bytes(&self) -> usize {
+        self.bytes
+    }
+
+    /// Refused if the band of A⁻¹ would take more than `max_inverse_bytes`.
+    fn within(self, max_inverse_bytes: usize) -> Result<Self, SetupError> {
+        if self.bytes > max_inverse_bytes {
+            return Err(SetupError::InverseTooLarge {
+                width: self.width,
+                dofs: self.factor.dim(),
+                bytes: self.bytes,
+                limit: max_inverse_bytes,
+            });
         }
-    })?;
-    let width = decay_width(&factor, &sys.track, settings.inverse_tolerance);
-    let bytes = factor
-        .dim()
-        .saturating_mul(2 * width + 1)
-        .saturating_mul(std::mem::size_of::<f64>());
-    Ok((factor, width, bytes))
-}
-
-/// Bytes of the band of A⁻¹ for a step of nm.h.
-pub fn inverse_bytes(sys: &System, nm: &Newmark, settings: &SolverSettings) -> Result<usize, SetupError> {
-    factor_and_band(sys, nm, settings).map(|(_, _, bytes)| bytes)
+        Ok(self)
+    }
 }
 
 /// N_l A⁻¹ N_kᵀ from the stored band of A⁻¹ (zero when the elements are farther apart than the

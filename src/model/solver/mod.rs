@@ -11,7 +11,8 @@ use super::numerics::newmark::Newmark;
 use super::settings::{SolverKind, SolverSettings};
 use super::state::{State, TrackScreen};
 use super::system::System;
-use fast::{Band, FastStepper};
+pub use fast::Band;
+use fast::{Factored, FastStepper};
 use std::fmt;
 
 /// Why the machinery of a step length could not be built.
@@ -116,31 +117,45 @@ impl Stepper {
 #[derive(Clone, Debug)]
 pub struct Steppers {
     cache: Vec<(u64, Stepper)>,
+    /// How a step in use computes its band of A⁻¹ (any other length: on demand).
+    in_use: Band,
 }
 
 impl Steppers {
-    /// The cache with the stepper for dt built (a set-up error is a configuration error). The
-    /// memory for the other steps is reserved up front, so that no later step can fail for
-    /// it: the band of A⁻¹ narrows from dt down to some shorter step and widens again towards the
-    /// mass matrix's own decay as h -> 0, so no step shorter than dt needs more than the wider of
-    /// the bands at dt and at the shortest step the solver takes (`SolverSettings::shortest_step`).
-    pub fn new(sys: &System) -> Result<Self, SetupError> {
-        let settings = &sys.config.solver;
-        let mut cache = Vec::with_capacity(settings.stepper_cache);
-        if settings.method == SolverKind::Fast {
-            reserve_memory(sys, settings)?;
+    /// The cache with the stepper for dt built (a set-up error is a configuration error), a step
+    /// in use computing its band as `in_use` says. The memory for the other steps is reserved up
+    /// front, so that no later step can fail for it: the band of A⁻¹ narrows from dt down to some
+    /// shorter step and widens again towards the mass matrix's own decay as h -> 0, so no step
+    /// shorter than dt needs more than the wider of the bands at dt and at the shortest step the
+    /// solver takes (`SolverSettings::shortest_step`).
+    pub fn new(sys: &System, in_use: Band) -> Result<Self, SetupError> {
+        let mut cache = Vec::with_capacity(sys.config.solver.stepper_cache);
+        cache.push((sys.config.solver.dt.to_bits(), stepper_for_dt(sys, in_use, None)?));
+        Ok(Self { cache, in_use })
+    }
+
+    /// The cache of [`Self::new`] for the track `sys` now has (assembled again under a shifted
+    /// window), the stepper for dt set up in the buffers of the cached one for dt (else the most
+    /// recent one): the same numbers as a new cache, without allocating its workspace and band
+    /// again. On an error the cache is left empty, to be rebuilt before the next step.
+    pub fn rebuild(&mut self, sys: &System, in_use: Band) -> Result<(), SetupError> {
+        let key = sys.config.solver.dt.to_bits();
+        let reused = self.take_buffers(key);
+        self.in_use = in_use;
+        self.cache.push((key, stepper_for_dt(sys, in_use, reused)?));
+        Ok(())
+    }
+
+    /// The cached fast stepper for `key`, else the most recent one, taken out of the cache, which
+    /// is left empty.
+    fn take_buffers(&mut self, key: u64) -> Option<Box<FastStepper>> {
+        let i = (self.cache.iter().position(|(k, _)| *k == key)).or(self.cache.len().checked_sub(1))?;
+        let (_, stepper) = self.cache.swap_remove(i);
+        self.cache.clear();
+        match stepper {
+            Stepper::Fast(fast) => Some(fast),
+            Stepper::Reference(_) => None,
         }
-        cache.push((
-            settings.dt.to_bits(),
-            build(
-                sys,
-                Newmark::new(settings.dt),
-                settings,
-                settings.max_inverse_bytes,
-                Band::Whole,
-            )?,
-        ));
-        Ok(Self { cache })
     }
 
     /// Bytes the cached steppers' inverse bands hold together.
@@ -183,28 +198,54 @@ impl Steppers {
             self.cache.remove(oldest).1
         });
         let limit = settings.max_inverse_bytes.saturating_sub(self.inverse_bytes());
-        // A step in use (dt / 2^k) runs for many steps: its whole band. Any other length (a
-        // shortened last step, its pieces, a retry's substeps) computes only the rows it reads,
-        // in the buffers of the one it replaces when that was one too.
-        let stepper = match (sys.refinement.is_halving(h), evicted) {
-            (true, _) => build(sys, Newmark::new(h), settings, limit, Band::Whole)?,
-            (false, Some(Stepper::Fast(mut fast))) if fast.on_demand() => {
+        // A step in use (dt / 2^k) runs for many steps: its band as `in_use` says. Any other
+        // length (a shortened last step, its pieces, a retry's substeps) computes only the rows
+        // it reads. An on-demand band is set up in the buffers of the one it replaces when that
+        // was one too.
+        let band = if sys.refinement.is_halving(h) {
+            self.in_use
+        } else {
+            Band::OnDemand
+        };
+        let stepper = match evicted {
+            Some(Stepper::Fast(mut fast)) if band == Band::OnDemand && fast.on_demand() => {
                 fast.renew(sys, Newmark::new(h), settings, limit)?;
                 Stepper::Fast(fast)
             }
-            (false, _) => build(sys, Newmark::new(h), settings, limit, Band::OnDemand)?,
+            _ => build(sys, Newmark::new(h), settings, limit, band)?,
         };
         self.cache.push((key, stepper));
         Ok(self.cache.len() - 1)
     }
 }
 
-/// The memory every cached stepper may need: the dt stepper's and, for each other slot, the
-/// widest band of a shorter step; when the step in use may be shorter than dt (an irregularity
-/// to resolve, model.md 5), the dt stepper may be evicted too, so every slot gets the widest.
-fn reserve_memory(sys: &System, settings: &SolverSettings) -> Result<(), SetupError> {
-    let at_dt = fast::inverse_bytes(sys, &Newmark::new(settings.dt), settings)?;
-    let shortest = fast::inverse_bytes(sys, &Newmark::new(settings.dt * settings.shortest_step()), settings)?;
+/// The stepper for dt, set up in `reused`'s buffers when given; its factorization is the one the
+/// memory check reads.
+fn stepper_for_dt(sys: &System, in_use: Band, reused: Option<Box<FastStepper>>) -> Result<Stepper, SetupError> {
+    let settings = &sys.config.solver;
+    let nm = Newmark::new(settings.dt);
+    if settings.method == SolverKind::Reference {
+        return Ok(Stepper::Reference(nm));
+    }
+    let at_dt = Factored::new(sys, &nm, settings)?;
+    reserve_memory(sys, settings, at_dt.bytes())?;
+    // The dt stepper's band (no more than `first` in reserve_memory) fits once the reserve does.
+    let fast = match reused {
+        Some(mut fast) => {
+            fast.renew_with(sys, nm, at_dt, in_use)?;
+            fast
+        }
+        None => Box::new(FastStepper::with_factor(sys, nm, at_dt, in_use)?),
+    };
+    Ok(Stepper::Fast(fast))
+}
+
+/// The memory every cached stepper may need: the dt stepper's (`at_dt` bytes) and, for each other
+/// slot, the widest band of a shorter step; when the step in use may be shorter than dt (an
+/// irregularity to resolve, model.md 5), the dt stepper may be evicted too, so every slot gets the
+/// widest.
+fn reserve_memory(sys: &System, settings: &SolverSettings, at_dt: usize) -> Result<(), SetupError> {
+    let shortest = Factored::new(sys, &Newmark::new(settings.dt * settings.shortest_step()), settings)?.bytes();
     let widest = at_dt.max(shortest);
     let first = if sys.refinement.shortest.is_some() {
         widest

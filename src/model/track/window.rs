@@ -183,6 +183,18 @@ impl RouteUnderWindow {
         self.start
     }
 
+    /// Whether every period has the same data but the gaps (the track with every voided layer
+    /// bearing repeats with the period).
+    pub fn support_repeats(&self) -> bool {
+        let support = |d: &[f64; 13]| {
+            let mut d = *d;
+            d[Changed::GAP] = 0.0;
+            d
+        };
+        let first = self.data.first().map(support);
+        self.data.iter().all(|d| Some(support(d)) == first)
+    }
+
     /// Moves to the window at `start`: what of the data under it differs from before (its track
     /// must be assembled again). No allocation.
     pub fn follow(&mut self, window: &Window, route: &Route, cfg: &TrackConfig, start: i64) -> Changed {
