@@ -243,7 +243,8 @@ impl Simulation {
             }
             _ => None,
         };
-        let steppers = Steppers::new(&system, in_use_band(route_window.as_ref())).map_err(|e| setup_error(config, e))?;
+        let steppers =
+            Steppers::new(&system, in_use_band(route_window.as_ref())).map_err(|e| setup_error(config, e))?;
         Ok(Self {
             route_window,
             stale_steppers: false,

@@ -237,7 +237,10 @@ impl SymBand {
 /// the window's track does: the rows of [start, stop) (whole periods, within H of neither end)
 /// read one period's full rows, a few KB in L1, instead of streaming both bands every step. The
 /// repetition is found by comparing the rows exactly, so the product is the bands' own, bit for
-/// bit; a track that does not repeat (or a local difference) keeps its rows on the general path.
+/// bit; the rows outside the run (the ends, a local difference) take the general path. A track
+/// with no run at all (a window over a route whose data change from period to period) stores
+/// every interior row instead, streamed from L2 but summed side by side (about twice as fast as
+/// the general path, for 2 (2H + 1) entries per row).
 ///
 /// The period's rows are stored in groups of four rows, entry by entry (the group's k-th entries
 /// side by side), so that a group's rows are summed side by side in vector registers: each lane
@@ -248,7 +251,7 @@ pub struct PeriodicPair {
     start: usize,
     stop: usize,
     period: usize,
-    /// One stored period's rows A[i][i-H..=i+H], then B[i][i-H..=i+H], in the lane groups of
+    /// One stored period's rows (or every interior row) A[i][i-H..=i+H], then B[i][i-H..=i+H], in the lane groups of
     /// [`lane_groups`] ([`interleave_lanes`]).
     rows: Vec<f64>,
 }
@@ -283,6 +286,29 @@ fn interleave_lanes(rows: &[Vec<f64>]) -> Vec<f64> {
     grouped
 }
 
+/// The longest run of interior rows that repeat with `period` (full rows, as [`PeriodicPair`]
+/// stores them): its first row, its number of whole periods and the period; none shorter than
+/// two periods.
+fn longest_repeat(interior: &[Vec<f64>], period: usize) -> Option<(usize, usize, usize)> {
+    let repeats = |k: usize| interior[k] == interior[k + period];
+    let (mut best, mut run_start) = ((0, 0), 0);
+    for k in 0..interior.len().saturating_sub(period) {
+        if !repeats(k) {
+            run_start = k + 1;
+        } else if k + 1 - run_start > best.1 - best.0 {
+            best = (run_start, k + 1);
+        }
+    }
+    let periods = (best.1 - best.0 + period) / period;
+    (best.1 != best.0 && periods >= 2).then_some((best.0, periods, period))
+}
+
+/// Whether [`PeriodicPair::mul_add`] has a lane kernel for half-band `hb` (any other half-band
+/// takes the general product).
+fn has_lane_kernel(hb: usize) -> bool {
+    matches!(hb, HALF_BAND | 4..=6)
+}
+
 /// The fewest rows of a stored period (short loops would cost more than they save).
 const MIN_PERIOD_ROWS: usize = 16;
 
@@ -290,17 +316,15 @@ impl PeriodicPair {
     pub fn new(a: &SymBand, b: &SymBand, period: usize) -> Self {
         let (n, hb) = (a.dim(), a.half_band);
         assert!(b.dim() == n && b.half_band == hb, "periodic pair: sizes differ");
-        let none = Self {
-            half_band: hb,
-            start: hb,
-            stop: hb,
-            period: 0,
-            rows: Vec::new(),
-        };
-        if period == 0 || n < 2 * hb + 3 * period {
-            return none;
+        if n < 2 * hb + MIN_PERIOD_ROWS {
+            return Self {
+                half_band: hb,
+                start: hb,
+                stop: hb,
+                period: 0,
+                rows: Vec::new(),
+            };
         }
-        let period = period * MIN_PERIOD_ROWS.div_ceil(period);
         let full = |i: usize| -> Vec<f64> {
             let entries = (0..=2 * hb)
                 .map(|k| (i + k - hb, 0))
@@ -308,26 +332,33 @@ impl PeriodicPair {
             entries.map(|(j, m)| [a, b][m].get(i, j)).collect()
         };
         let interior: Vec<Vec<f64>> = (hb..n - hb).map(full).collect();
-        let repeats = |k: usize| interior[k] == interior[k + period];
-        let (mut best, mut run_start) = ((0, 0), 0);
-        for k in 0..interior.len().saturating_sub(period) {
-            if !repeats(k) {
-                run_start = k + 1;
-            } else if k + 1 - run_start > best.1 - best.0 {
-                best = (run_start, k + 1);
-            }
-        }
-        let periods = (best.1 - best.0 + period) / period;
-        if best.1 == best.0 || periods < 2 {
-            return none;
-        }
-        let start = hb + best.0;
-        Self {
-            half_band: hb,
-            start,
-            stop: start + periods * period,
-            period,
-            rows: interleave_lanes(&interior[best.0..best.0 + period]),
+        let repeating = (period > 0 && n >= 2 * hb + 3 * period)
+            .then(|| longest_repeat(&interior, period * MIN_PERIOD_ROWS.div_ceil(period)))
+            .flatten();
+        match repeating {
+            Some((first, periods, period)) => Self {
+                half_band: hb,
+                start: hb + first,
+                stop: hb + first + periods * period,
+                period,
+                rows: interleave_lanes(&interior[first..first + period]),
+            },
+            // No run to store: every interior row stored as one "period" (a window whose route
+            // data change from period to period), where a lane kernel exists for the half-band.
+            None if has_lane_kernel(hb) => Self {
+                half_band: hb,
+                start: hb,
+                stop: n - hb,
+                period: n - 2 * hb,
+                rows: interleave_lanes(&interior),
+            },
+            None => Self {
+                half_band: hb,
+                start: hb,
+                stop: hb,
+                period: 0,
+                rows: Vec::new(),
+            },
         }
     }
 
@@ -1012,9 +1043,10 @@ mod tests {
     #[test]
     fn periodic_rows_give_the_bands_own_product_bit_for_bit() {
         // Bands repeating every p rows but near the ends (and at one row inside, which breaks
-        // the run: the longer side is stored), and a pair that does not repeat; stored periods of
-        // 18, 16, 21 and 23 rows (lane groups of 4 and the rests of 2, none, 1, and 2 and 1).
-        for (hb, p) in [(6, 6), (3, 2), (6, 7), (5, 23)] {
+        // the run: the longer side is stored), and a pair that does not repeat (all its interior
+        // rows stored); stored periods of 18, 16, 21 and 23 rows (lane groups of 4 and the rests
+        // of 2, none, 1, and 2 and 1), and half-band 4's 192 interior rows.
+        for (hb, p) in [(6, 6), (3, 2), (6, 7), (5, 23), (4, 5)] {
             periodic_product_is_the_bands(hb, p);
         }
     }
@@ -1046,7 +1078,9 @@ mod tests {
             (band(2.0, 60, 0.0), band(-1.0, 60, 1e-3), false),
         ] {
             let pair = PeriodicPair::new(&a, &b, p);
-            assert_eq!(pair.period > 0, periodic, "half-band {hb}, period {p}");
+            // A pair that does not repeat stores every interior row, as one period.
+            let all_rows = (pair.start, pair.stop, pair.period) == (hb, n - hb, n - 2 * hb);
+            assert_eq!(all_rows, !periodic, "half-band {hb}, period {p}");
             if periodic {
                 assert!(
                     pair.start > 60 && pair.stop - pair.start > n / 2,
