@@ -479,6 +479,42 @@ fn a_state_restored_over_a_transition_continues_bit_for_bit() {
     std::fs::remove_file(path).unwrap();
 }
 
+/// A state taken where the window's data change at every sleeper, restored into a simulation that
+/// has since travelled on (its window several shifts ahead), continues as the run it was taken
+/// from, bit for bit: the step's band of A⁻¹ (on demand where the data under the window do not
+/// repeat) depends on those data alone, not on how the instance came to that window. Taken at the
+/// start (before any shift) and after some.
+#[test]
+fn a_state_restored_back_onto_a_changing_stretch_continues_bit_for_bit() {
+    let mut c = case(Support::TwoLayer);
+    c.track.extent = traintrack::model::track::TrackExtent::Endless;
+    c.x0 = 500.0;
+    c.rail.dip_depth = 0.0;
+    c.speed = 60.0;
+    let (spacing, k) = (c.track.sleepers.spacing, c.track.sleepers.pad_k);
+    let mut text = String::from("x,pad.k\n");
+    for i in 600..1000 {
+        text += &format!(
+            "{},{:e}\n",
+            i as f64 * spacing,
+            k * (1.0 + 0.2 * (0.7 * i as f64).sin())
+        );
+    }
+    let path = route_file("window-changing-restore", &text);
+    c.track.route = path.to_string_lossy().into_owned();
+    for taken_after in [0, 1500] {
+        let mut sim = run_steps(new_sim(&c), taken_after);
+        let taken = sim.state().clone();
+        let mut travelled = run_steps(new_sim(&c), 4000);
+        assert!(travelled.window_x0() >= sim.window_x0() + 10.0, "the window shifted on");
+        travelled.restore(&taken).unwrap();
+        sim = run_steps(sim, 1500);
+        travelled = run_steps(travelled, 1500);
+        assert!(bits(&sim) == bits(&travelled), "taken after {taken_after} steps");
+    }
+    std::fs::remove_file(path).unwrap();
+}
+
 /// The rail seat and layer outputs read the sleeper's own data: on a 25 m section whose route
 /// stiffens the pads and the substructure from x = 11.5 m, a standing vehicle's front bogie over
 /// both stretches (its rear bogie off the section); each pad's force is its own k_p (w - z) and each

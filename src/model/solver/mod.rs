@@ -277,3 +277,178 @@ fn build(
         SolverKind::Reference => Stepper::Reference(nm),
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::config::Config;
+    use crate::model::track::{Support, TrackExtent};
+    use crate::model::Simulation;
+
+    /// Two vehicles at 60 m/s in their window on two layers over a route whose pad stiffness
+    /// changes at every sleeper (`path`), the front at `x0`: the window's data do not repeat.
+    fn changing_window(path: &std::path::Path, x0: f64) -> Config {
+        let mut c = Config {
+            vehicles: 2,
+            speed: 60.0,
+            x0,
+            ..Config::default()
+        };
+        c.track.extent = TrackExtent::Endless;
+        c.track.support = Support::TwoLayer;
+        c.track.route = path.to_string_lossy().into_owned();
+        c
+    }
+
+    /// The route of [`changing_window`], from 200 m behind the origin to 600 m past it.
+    fn changing_route(name: &str) -> std::path::PathBuf {
+        let c = Config::default();
+        let (spacing, k) = (c.track.sleepers.spacing, c.track.sleepers.pad_k);
+        let mut text = String::from("x,pad.k\n");
+        for i in -320..960 {
+            text += &format!("{},{}\n", i as f64 * spacing, k * (1.0 + 0.2 * (0.7 * i as f64).sin()));
+        }
+        let path = std::env::temp_dir().join(format!("traintrack-steppers-{}-{name}.csv", std::process::id()));
+        std::fs::write(&path, text).unwrap();
+        path
+    }
+
+    /// Steps of lengths `hs` as the simulation takes them, the step in use dt (the train stays
+    /// within its window: no shift).
+    fn take_steps(steppers: &mut Steppers, sys: &System, state: &mut State, hs: &[f64]) {
+        let mut contacts = ContactSet::new(sys.law, sys.train.axles(), sys.train.axle_load);
+        for &h in hs {
+            let motion = state.motion.advanced(h, state.inputs.train_acceleration);
+            contacts.update(
+                (&sys.track, sys.origin(state.window_start)),
+                &sys.train,
+                &sys.irregularity,
+                &motion,
+                &state.in_contact,
+            );
+            steppers
+                .advance(sys, h, sys.config.solver.dt, &mut contacts, state)
+                .unwrap();
+            state.motion = motion;
+            for (flag, contact) in state.in_contact.iter_mut().zip(&contacts.axles) {
+                *flag = contact.in_contact;
+            }
+        }
+    }
+
+    fn bits(state: &State) -> Vec<u64> {
+        [&state.q, &state.qd, &state.qdd, &state.x, &state.xd, &state.p]
+            .iter()
+            .flat_map(|v| v.iter().map(|x| x.to_bits()))
+            .collect()
+    }
+
+    /// 200 steps of dt with a shortened step of 0.37 dt every 50th (a second, on-demand stepper).
+    fn steps(dt: f64) -> Vec<f64> {
+        (0..200).map(|i| if i % 50 == 49 { 0.37 * dt } else { dt }).collect()
+    }
+
+    /// A cache rebuilt for another window's track in the buffers of one that has stepped there
+    /// (its band's rows filled, a shortened step's stepper cached) steps as a cache built new for
+    /// that track, bit for bit, with either band for the step in use; and holds as many bytes.
+    #[test]
+    fn a_cache_rebuilt_in_its_old_buffers_steps_as_a_new_one_bit_for_bit() {
+        let path = changing_route("rebuilt");
+        let (before, after) = (
+            Simulation::new(&changing_window(&path, 100.0)).unwrap(),
+            Simulation::new(&changing_window(&path, 103.75)).unwrap(),
+        );
+        assert_ne!(before.window_x0(), after.window_x0(), "two windows");
+        let dt = before.config().solver.dt;
+        for band in [Band::Whole, Band::OnDemand] {
+            let mut reused = Steppers::new(before.system(), band).unwrap();
+            take_steps(&mut reused, before.system(), &mut before.state().clone(), &steps(dt));
+            reused.rebuild(after.system(), band).unwrap();
+            let mut fresh = Steppers::new(after.system(), band).unwrap();
+            assert_eq!(reused.inverse_bytes(), fresh.inverse_bytes(), "{band:?}");
+            let (mut a, mut b) = (after.state().clone(), after.state().clone());
+            take_steps(&mut reused, after.system(), &mut a, &steps(dt));
+            take_steps(&mut fresh, after.system(), &mut b, &steps(dt));
+            assert!(bits(&a) == bits(&b), "{band:?}");
+        }
+        std::fs::remove_file(path).unwrap();
+    }
+
+    /// The memory check reads the stepper's own factorization at dt: the reserve it computes is
+    /// exactly the budget it accepts, at set-up and at a rebuild alike, and one byte less is
+    /// refused by both with the same numbers (the dt band's width, the window's DOFs, the bytes
+    /// reserved).
+    #[test]
+    fn the_memory_check_refuses_the_same_budget_with_the_same_numbers_at_set_up_and_at_a_rebuild() {
+        let path = changing_route("memory");
+        let sim = Simulation::new(&changing_window(&path, 100.0)).unwrap();
+        let budget = |bytes: usize| {
+            let mut sys = sim.system().clone();
+            sys.config.solver.max_inverse_bytes = bytes;
+            sys
+        };
+        let Err(SetupError::InverseTooLarge { width, dofs, bytes, .. }) = Steppers::new(&budget(1), Band::Whole) else {
+            panic!("a budget of one byte is refused")
+        };
+        let dt = Factored::new(
+            sim.system(),
+            &Newmark::new(sim.config().solver.dt),
+            &sim.config().solver,
+        )
+        .unwrap();
+        assert_eq!(
+            (width, dofs),
+            ((dt.bytes() / 8 / dofs - 1) / 2, sim.system().track.dofs())
+        );
+        for band in [Band::Whole, Band::OnDemand] {
+            let set_up = |sys: &System| Steppers::new(sys, band).map(|_| ());
+            let rebuilt = |sys: &System| Steppers::new(sim.system(), band).unwrap().rebuild(sys, band);
+            for check in [&set_up as &dyn Fn(&System) -> Result<(), SetupError>, &rebuilt] {
+                assert_eq!(check(&budget(bytes)), Ok(()), "{band:?}");
+                let refused = SetupError::InverseTooLarge {
+                    width,
+                    dofs,
+                    bytes,
+                    limit: bytes - 1,
+                };
+                assert_eq!(check(&budget(bytes - 1)), Err(refused), "{band:?}");
+            }
+        }
+        std::fs::remove_file(path).unwrap();
+    }
+
+    /// Over a window whose data do not repeat, the step in use with its band of A⁻¹ on demand
+    /// against the whole band: the track's state to 1e-13 of its peak and the wheel forces to
+    /// 1e-13 Q after 200 steps (measured 4.4e-15 and 1.8e-15), and not bit for bit (the rows are solved over a
+    /// truncated range).
+    #[test]
+    fn the_band_on_demand_steps_as_the_whole_band_to_a_rounding() {
+        let path = changing_route("on-demand");
+        let sim = Simulation::new(&changing_window(&path, 100.0)).unwrap();
+        let (sys, dt, q) = (sim.system(), sim.config().solver.dt, sim.config().axle_load());
+        let (mut whole, mut on_demand) = (sim.state().clone(), sim.state().clone());
+        take_steps(
+            &mut Steppers::new(sys, Band::Whole).unwrap(),
+            sys,
+            &mut whole,
+            &steps(dt),
+        );
+        take_steps(
+            &mut Steppers::new(sys, Band::OnDemand).unwrap(),
+            sys,
+            &mut on_demand,
+            &steps(dt),
+        );
+        let peak = whole.q.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+        let worst =
+            |a: &[f64], b: &[f64], scale: f64| a.iter().zip(b).map(|(x, y)| (x - y).abs() / scale).fold(0.0, f64::max);
+        let (track, forces) = (worst(&whole.q, &on_demand.q, peak), worst(&whole.p, &on_demand.p, q));
+        eprintln!("on demand vs whole: track {track:e} of peak, forces {forces:e} Q");
+        assert!(
+            bits(&whole) != bits(&on_demand),
+            "the two bands are not the same computation"
+        );
+        assert!(track < 1e-13 && forces < 1e-13, "{track:e}, {forces:e}");
+        std::fs::remove_file(path).unwrap();
+    }
+}
