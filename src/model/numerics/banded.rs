@@ -271,13 +271,15 @@ fn lane_groups(period: usize) -> impl Iterator<Item = (usize, usize)> {
     (0..fours).step_by(LANES).map(|r| (r, LANES)).chain(pair).chain(single)
 }
 
-/// Full rows (each 2 (2H + 1) entries) regrouped for [`lane_groups`]: entry t of the group's lane
-/// l at `first * row_len + t * lanes + l`.
-fn interleave_lanes(rows: &[Vec<f64>]) -> Vec<f64> {
-    let row_len = rows.first().map_or(0, Vec::len);
-    let mut grouped = vec![0.0; rows.len() * row_len];
-    for (first, lanes) in lane_groups(rows.len()) {
-        for (l, row) in rows[first..first + lanes].iter().enumerate() {
+/// Full rows (each `row_len` = 2 (2H + 1) entries, one after another) regrouped for
+/// [`lane_groups`]: entry t of the group's lane l at `first * row_len + t * lanes + l`.
+fn interleave_lanes(rows: &[f64], row_len: usize) -> Vec<f64> {
+    let mut grouped = vec![0.0; rows.len()];
+    for (first, lanes) in lane_groups(rows.len() / row_len) {
+        for (l, row) in rows[first * row_len..(first + lanes) * row_len]
+            .chunks_exact(row_len)
+            .enumerate()
+        {
             for (t, &entry) in row.iter().enumerate() {
                 grouped[first * row_len + t * lanes + l] = entry;
             }
@@ -286,13 +288,14 @@ fn interleave_lanes(rows: &[Vec<f64>]) -> Vec<f64> {
     grouped
 }
 
-/// The longest run of interior rows that repeat with `period` (full rows, as [`PeriodicPair`]
-/// stores them): its first row, its number of whole periods and the period; none shorter than
-/// two periods.
-fn longest_repeat(interior: &[Vec<f64>], period: usize) -> Option<(usize, usize, usize)> {
-    let repeats = |k: usize| interior[k] == interior[k + period];
+/// The longest run of interior rows (full rows of `row_len` entries, as [`PeriodicPair`] stores
+/// them) that repeat with `period`: its first row, its number of whole periods and the period;
+/// none shorter than two periods.
+fn longest_repeat(interior: &[f64], row_len: usize, period: usize) -> Option<(usize, usize, usize)> {
+    let row = |k: usize| &interior[k * row_len..(k + 1) * row_len];
+    let repeats = |k: usize| row(k) == row(k + period);
     let (mut best, mut run_start) = ((0, 0), 0);
-    for k in 0..interior.len().saturating_sub(period) {
+    for k in 0..(interior.len() / row_len).saturating_sub(period) {
         if !repeats(k) {
             run_start = k + 1;
         } else if k + 1 - run_start > best.1 - best.0 {
@@ -325,15 +328,16 @@ impl PeriodicPair {
                 rows: Vec::new(),
             };
         }
-        let full = |i: usize| -> Vec<f64> {
-            let entries = (0..=2 * hb)
-                .map(|k| (i + k - hb, 0))
-                .chain((0..=2 * hb).map(|k| (i + k - hb, 1)));
-            entries.map(|(j, m)| [a, b][m].get(i, j)).collect()
-        };
-        let interior: Vec<Vec<f64>> = (hb..n - hb).map(full).collect();
+        // The interior rows' full entries, one row after another (one allocation).
+        let row_len = 2 * (2 * hb + 1);
+        let mut interior = Vec::with_capacity((n - 2 * hb) * row_len);
+        for i in hb..n - hb {
+            for m in [a, b] {
+                interior.extend((i - hb..=i + hb).map(|j| m.get(i, j)));
+            }
+        }
         let repeating = (period > 0 && n >= 2 * hb + 3 * period)
-            .then(|| longest_repeat(&interior, period * MIN_PERIOD_ROWS.div_ceil(period)))
+            .then(|| longest_repeat(&interior, row_len, period * MIN_PERIOD_ROWS.div_ceil(period)))
             .flatten();
         match repeating {
             Some((first, periods, period)) => Self {
@@ -341,7 +345,7 @@ impl PeriodicPair {
                 start: hb + first,
                 stop: hb + first + periods * period,
                 period,
-                rows: interleave_lanes(&interior[first..first + period]),
+                rows: interleave_lanes(&interior[first * row_len..(first + period) * row_len], row_len),
             },
             // No run to store: every interior row stored as one "period" (a window whose route
             // data change from period to period), where a lane kernel exists for the half-band.
@@ -350,7 +354,7 @@ impl PeriodicPair {
                 start: hb,
                 stop: n - hb,
                 period: n - 2 * hb,
-                rows: interleave_lanes(&interior),
+                rows: interleave_lanes(&interior, row_len),
             },
             None => Self {
                 half_band: hb,
