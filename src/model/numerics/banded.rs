@@ -239,8 +239,9 @@ impl SymBand {
 /// repetition is found by comparing the rows exactly, so the product is the bands' own, bit for
 /// bit; the rows outside the run (the ends, a local difference) take the general path. A track
 /// with no run at all (a window over a route whose data change from period to period) stores
-/// every interior row instead, streamed from L2 but summed side by side (about twice as fast as
-/// the general path, for 2 (2H + 1) entries per row).
+/// every interior row instead, streamed from L2 but summed side by side: 1.8x faster than the
+/// general path on the 8-car window on two layers (2046 DOFs; a profile's samples), for
+/// 2 (2H + 1) entries per row of memory.
 ///
 /// The period's rows are stored in groups of four rows, entry by entry (the group's k-th entries
 /// side by side), so that a group's rows are summed side by side in vector registers: each lane
