@@ -173,10 +173,11 @@ impl FastStepper {
     }
 
     /// This stepper's buffers made the machinery of `factored`'s step (another step length, or
-    /// the same on a track assembled again under a shifted window; the same track size): an
-    /// on-demand band keeps its buffer, stale rows uncleared, since no row is read before it is
-    /// computed. The results are those of a stepper built from `factored`, bit for bit. On an
-    /// error the stepper must be dropped.
+    /// the same on a track assembled again under a shifted window; the same track size): the
+    /// workspace is kept, and an on-demand band keeps its buffer, stale rows uncleared, since no
+    /// row is read before it is computed (a whole band is computed into a new one: a rebuild onto
+    /// a repeating stretch, which then serves until the data change). The results are those of a
+    /// stepper built from `factored`, bit for bit. On an error the stepper must be dropped.
     pub fn renew_with(&mut self, sys: &System, nm: Newmark, factored: Factored, band: Band) -> Result<(), SetupError> {
         let Factored { factor, width, .. } = factored;
         self.coupling = sys

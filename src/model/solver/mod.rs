@@ -136,8 +136,9 @@ impl Steppers {
 
     /// The cache of [`Self::new`] for the track `sys` now has (assembled again under a shifted
     /// window), the stepper for dt set up in the buffers of the cached one for dt (else the most
-    /// recent one): the same numbers as a new cache, without allocating its workspace and band
-    /// again. On an error the cache is left empty, to be rebuilt before the next step.
+    /// recent one): the same numbers as a new cache, without allocating its workspace again (nor,
+    /// on demand, its band). On an error the cache is left empty, to be rebuilt before the next
+    /// step.
     pub fn rebuild(&mut self, sys: &System, in_use: Band) -> Result<(), SetupError> {
         let key = sys.config.solver.dt.to_bits();
         let reused = self.take_buffers(key);
