@@ -91,6 +91,48 @@ fn window_steps_and_shifts_do_not_allocate() {
     }
 }
 
+/// Over a route whose pad stiffness changes at every sleeper, each shift reassembles the window
+/// and rebuilds its stepper (a set-up: it may allocate), whose band of A⁻¹ is then computed on
+/// demand: the steps between two shifts, which compute the band's rows under the axles as they
+/// reach them, touch no heap.
+#[test]
+fn steps_between_shifts_over_a_changing_route_do_not_allocate() {
+    use traintrack::model::track::{Support, TrackExtent};
+    let mut c = Config {
+        speed: 5.0,
+        ..Config::default()
+    };
+    c.track.extent = TrackExtent::Endless;
+    c.track.support = Support::TwoLayer;
+    let (spacing, k) = (c.track.sleepers.spacing, c.track.sleepers.pad_k);
+    let mut text = String::from("x,pad.k\n");
+    for i in -400..400 {
+        text += &format!(
+            "{},{:e}\n",
+            i as f64 * spacing,
+            k * (1.0 + 0.2 * (0.7 * i as f64).sin())
+        );
+    }
+    let path = std::env::temp_dir().join(format!("traintrack-no-allocation-{}.csv", std::process::id()));
+    std::fs::write(&path, text).unwrap();
+    c.track.route = path.to_string_lossy().into_owned();
+    let mut sim = Simulation::new(&c).unwrap();
+    let x0 = sim.window_x0();
+    while sim.window_x0() == x0 {
+        sim.step(1e-4).unwrap();
+    }
+    // A shift every 0.625 m, 1250 steps at 5 m/s: the next 1000 steps shift nothing.
+    let after_shift = sim.window_x0();
+    let n = allocations_during(|| {
+        for _ in 0..1_000 {
+            sim.step(1e-4).unwrap();
+        }
+    });
+    assert_eq!(sim.window_x0(), after_shift, "no shift in the steps counted");
+    assert_eq!(n, 0, "{n} heap allocations in 1000 steps between shifts");
+    std::fs::remove_file(path).unwrap();
+}
+
 /// Masters compute h = (k+1) H - k H, whose last bits change from step to step: one stepper for
 /// the shortened last step serves them all (no factorization, no inverse band, no allocation).
 #[test]
