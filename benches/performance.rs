@@ -278,6 +278,12 @@ fn wall_per_simulated_second_over(cfg: &Config, distance: f64) -> f64 {
     start.elapsed().as_secs_f64() / simulated
 }
 
+/// The minima of three runs of `a` and of `b`, taken in turn, so that a burst of load on the
+/// machine moves both sides rather than one.
+fn alternated_minima(a: impl Fn() -> f64, b: impl Fn() -> f64) -> (f64, f64) {
+    (0..3).fold((f64::INFINITY, f64::INFINITY), |(ma, mb), _| (ma.min(a()), mb.min(b())))
+}
+
 /// The window's rows: the cost does not grow along the route, a window step costs what a fixed
 /// section's step of the same size does, and the default train's speed against real time.
 fn window_rows() {
@@ -348,7 +354,8 @@ fn layered_window(route: &str) -> Config {
 /// in the same run: a route file equal to the parameters; 10 voided sleepers in the window at
 /// every instant (a 0.5 mm gap every tenth of the window, which the wheels close); a 10 km route
 /// whose pad stiffness changes at every sleeper (every shift brings new data: the window is
-/// refactored once per shift), per simulated second over 30 m of travel, and its memory per row.
+/// refactored once per shift), per simulated second over 30 m of travel (the minima of three
+/// alternated runs each), and its memory per row.
 fn route_rows() {
     let uniform = layered_window("");
     let spacing = uniform.track.sleepers.spacing;
@@ -392,9 +399,9 @@ fn route_rows() {
     }
     let changing = route_file("changing", &text);
     let changing_cfg = layered_window(&changing.to_string_lossy());
-    let (uniform_s, changing_s) = (
-        wall_per_simulated_second_over(&uniform, 30.0),
-        wall_per_simulated_second_over(&changing_cfg, 30.0),
+    let (uniform_s, changing_s) = alternated_minima(
+        || wall_per_simulated_second_over(&uniform, 30.0),
+        || wall_per_simulated_second_over(&changing_cfg, 30.0),
     );
     println!(
         "| route: 10 km whose pad stiffness changes at every sleeper vs the uniform 8-car window on two layers, wall time per simulated second over 30 m | {:.2}x ({:.3} s vs {:.3} s) |",
