@@ -468,18 +468,23 @@ impl BandLdlt {
         }
     }
 
-    /// The same factor, solving the beam's half-band by interleaved chunks that start `warm` rows
-    /// early (at least the width over which the inverse decays below a rounding; see `chunked`),
-    /// where the rows are many enough. Other half-bands keep the one chain.
+    /// The same factor, solving by interleaved chunks that start `warm` rows early (at least the
+    /// width over which the inverse decays below a rounding; see `chunked`), on the beam's
+    /// half-band and the two-layer support's (3 and 4) where the rows are many enough. Others
+    /// keep the one chain.
     pub fn interleaved(mut self, warm: usize) -> Self {
-        if self.half_band == HALF_BAND {
-            self.chunks = Chunks::new(self.dim(), warm);
-        }
+        self.chunks = Chunks::new(&self, warm);
         self
     }
 
     pub fn dim(&self) -> usize {
         self.inv_diag.len()
+    }
+
+    /// Whether the solves run as interleaved chunks.
+    #[cfg(test)]
+    pub(crate) fn is_chunked(&self) -> bool {
+        self.chunks.is_some()
     }
 
     pub fn half_band(&self) -> usize {
@@ -493,10 +498,11 @@ impl BandLdlt {
         if n <= self.half_band {
             self.solve_small(x);
         } else {
-            match (self.half_band, self.chunks) {
-                (HALF_BAND, Some(chunks)) => self.solve_beam_chunked(chunks, x),
+            match (self.half_band, &self.chunks) {
+                (HALF_BAND, Some(chunks)) => self.solve_chunked::<HALF_BAND>(chunks, x),
+                (4, Some(chunks)) => self.solve_chunked::<4>(chunks, x),
                 (HALF_BAND, None) => self.solve_beam(x),
-                (4, _) => self.solve_carried::<4>(x),
+                (4, None) => self.solve_carried::<4>(x),
                 (5, _) => self.solve_carried::<5>(x),
                 (6, _) => self.solve_carried::<6>(x),
                 _ => self.solve_any(x),

@@ -667,24 +667,45 @@ mod tests {
     use crate::model::config::Config;
     use crate::model::track::TrackExtent;
 
-    /// The stepper's track solve (interleaved chunks on the beam's half-band, each started from a
-    /// zero carry twice the inverse's decay width early) against the one chain of a fresh factor,
-    /// for right-hand sides that fill the track, sit on a chunk boundary, or are one nonzero
-    /// entry: the 8-car window and the paper's section, at dt and a shorter step. They agree to
-    /// a rounding of the peak (the chunk starts' carries have decayed to 1e-34 of it; where the
-    /// one chain carries a tail below a rounding of the peak into a chunk, the chunk may round it
-    /// differently); a chunk started without its warm-up misses its carry by the whole response.
+    /// The stepper's track solve (interleaved chunks on half-bands 3 and 4, each started from a
+    /// wrong carry twice the inverse's decay width early, four chunks side by side in two SSE2
+    /// registers) against the one chain of a fresh factor, for right-hand sides that fill the
+    /// track, sit on a chunk boundary, or are one nonzero entry: the 8-car window on the
+    /// continuous and two-layer supports (chunked) and on three layers, and the paper's section
+    /// (one chain), at dt and a shorter step. They agree to a rounding of the peak (the chunk
+    /// starts' carries have decayed to 1e-34 of it; where the one chain carries a tail below a
+    /// rounding of the peak into a chunk, the chunk may round it differently); a chunk started
+    /// without its warm-up misses its carry by the whole response.
     #[test]
     fn the_interleaved_track_solve_gives_the_one_chains_results_to_a_rounding() {
-        let mut window = Config {
-            vehicles: 8,
-            ..Config::default()
+        use crate::model::track::Support;
+        let window = |support| {
+            let mut c = Config {
+                vehicles: 8,
+                ..Config::default()
+            };
+            c.track.extent = TrackExtent::Endless;
+            c.track.support = support;
+            c
         };
-        window.track.extent = TrackExtent::Endless;
-        for (config, h) in [(window.clone(), 1e-4), (window, 2.5e-5), (Config::default(), 1e-4)] {
+        let cases = [
+            (window(Support::Continuous), 1e-4, true),
+            (window(Support::Continuous), 2.5e-5, true),
+            (window(Support::TwoLayer), 1e-4, true),
+            (window(Support::TwoLayer), 2.5e-5, true),
+            (window(Support::ThreeLayer), 1e-4, false),
+            (Config::default(), 1e-4, false),
+        ];
+        for (config, h, chunked) in cases {
             let sys = System::new(&config).unwrap();
             let nm = Newmark::new(h);
             let stepper = FastStepper::new(&sys, nm, &config.solver, usize::MAX, Band::Whole).unwrap();
+            assert_eq!(
+                stepper.factor.is_chunked(),
+                chunked,
+                "{:?}, h = {h}",
+                config.track.support
+            );
             let one_chain = BandLdlt::factor(&sys.matrices.effective(&nm, &sys.track.free)).unwrap();
             let n = one_chain.dim();
             type Load<'a> = Box<dyn Fn(usize) -> f64 + 'a>;
