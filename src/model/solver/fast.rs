@@ -282,14 +282,40 @@ impl FastStepper {
 
     /// F for this step's on-track axles (only pairs within the band of A⁻¹ are nonzero; axles are
     /// in track order, so each axle's partners are a contiguous range, and so are the axles of its
-    /// own vehicle). A law that reads only the rail's value computes only F0. (F0 is symmetric, but
-    /// its two halves are summed in different orders: mirroring one would move the results by a
-    /// rounding, for no measurable gain.)
+    /// own vehicle). A law that reads only the rail's value computes only F0, each symmetric pair
+    /// once (see [`Self::value_flexibility_mirrored`]).
     fn flexibility(&mut self, on_track: &[(Axle, Shape)]) {
+        self.axle_ranges(on_track);
+        let ws = &mut self.ws;
+        if ws.derivatives.is_empty() {
+            self.value_flexibility_mirrored(on_track);
+        } else {
+            for (c, (_, l)) in on_track.iter().enumerate() {
+                let (lo, hi) = ws.reach[c];
+                for (b, (_, k)) in on_track.iter().enumerate().take(hi + 1).skip(lo) {
+                    let [f0, f1, f2] = flexibility(&self.inverse, self.span, l, k);
+                    ws.values[ws.row_start[c] + b - lo] = f0;
+                    ws.derivatives[ws.row_start[c] + b - lo] = [f1, f2];
+                }
+            }
+        }
+        let ws = &mut self.ws;
+        self.open_layers.correct_flexibility(
+            &self.inverse,
+            self.span,
+            on_track,
+            (&ws.reach, &ws.row_start),
+            (&mut ws.values, &mut ws.derivatives),
+            &mut ws.u0,
+        );
+    }
+
+    /// For each on-track axle, its partners within the band of A⁻¹, the axles of its own vehicle,
+    /// and where its row of F starts.
+    fn axle_ranges(&mut self, on_track: &[(Axle, Shape)]) {
         let ws = &mut self.ws;
         let m = on_track.len();
         let reach_dofs = self.inverse.width() + self.span;
-        let derivatives = !ws.derivatives.is_empty();
         let (mut lo, mut start, mut first_of_vehicle) = (0, 0, 0);
         for c in 0..m {
             let fc = on_track[c].1.first_dof;
@@ -310,26 +336,24 @@ impl FastStepper {
             ws.own[c] = (first_of_vehicle, last_of_vehicle + 1);
             ws.reach[c] = (lo, hi);
             ws.row_start[c] = start;
-            for b in lo..=hi {
-                let (l, k) = (&on_track[c].1, &on_track[b].1);
-                if derivatives {
-                    let [f0, f1, f2] = flexibility(&self.inverse, self.span, l, k);
-                    ws.values[start + b - lo] = f0;
-                    ws.derivatives[start + b - lo] = [f1, f2];
-                } else {
-                    ws.values[start + b - lo] = value_flexibility(&self.inverse, self.span, l, k);
-                }
-            }
             start += hi + 1 - lo;
         }
-        self.open_layers.correct_flexibility(
-            &self.inverse,
-            self.span,
-            on_track,
-            (&ws.reach, &ws.row_start),
-            (&mut ws.values, &mut ws.derivatives),
-            &mut ws.u0,
-        );
+    }
+
+    /// F0 = Φ A⁻¹ Φᵀ is symmetric: each pair of partners (c, b >= c) is summed once, in c's
+    /// order, and written to both rows. It is half the work of summing every pair in its own
+    /// order, and the mirrored entry differs from that order's sum by a rounding of the
+    /// pair's terms (a test bounds it).
+    fn value_flexibility_mirrored(&mut self, on_track: &[(Axle, Shape)]) {
+        let ws = &mut self.ws;
+        for (c, (_, l)) in on_track.iter().enumerate() {
+            let hi = ws.reach[c].1;
+            for (b, (_, k)) in on_track.iter().enumerate().take(hi + 1).skip(c) {
+                let f0 = value_flexibility(&self.inverse, self.span, l, k);
+                ws.values[ws.row_start[c] + b - ws.reach[c].0] = f0;
+                ws.values[ws.row_start[b] + c - ws.reach[b].0] = f0;
+            }
+        }
     }
 
     /// Each vehicle linked through its wheels' current springs: its blocks and its prediction.
@@ -726,10 +750,75 @@ mod tests {
                     .map(|(a, b)| (a - b).abs())
                     .fold(0.0, f64::max);
                 assert!(
-                    worst <= 2.0 * f64::EPSILON * peak,
+                    worst <= 1e-4 * f64::EPSILON * peak,
                     "{n} DOFs, h = {h}: {worst:e} of {peak:e}"
                 );
             }
+        }
+    }
+
+    /// F0 summed once per symmetric pair and mirrored against every pair summed in its own order,
+    /// for 32 axles at positions that share no offset within their elements, on the 8-car window
+    /// (supports 1 and 3) and the paper's section: the entries summed once (b >= c) are that
+    /// order's exactly, the mirrored ones (b < c) the same up to a rounding of their own, far
+    /// below one of the largest entry (measured: where they differ, 2e-21 of it on the section
+    /// and 4e-30 on the window: the pairs that round differently are far apart).
+    #[test]
+    fn mirrored_flexibility_is_each_pairs_own_sum_to_a_rounding() {
+        use crate::model::track::Support;
+        let window = |support| {
+            let mut c = Config {
+                vehicles: 8,
+                ..Config::default()
+            };
+            c.track.extent = TrackExtent::Endless;
+            c.track.support = support;
+            c
+        };
+        for config in [
+            window(Support::Continuous),
+            window(Support::ThreeLayer),
+            Config::default(),
+        ] {
+            let sys = System::new(&config).unwrap();
+            let mut stepper =
+                FastStepper::new(&sys, Newmark::new(1e-4), &config.solver, usize::MAX, Band::Whole).unwrap();
+            let length = sys.track.length;
+            let on_track: Vec<(Axle, Shape)> = (0..32)
+                .map(|j| {
+                    let x = length * (0.9 - 0.8 * j as f64 / 32.0) - 0.0137 * (j * j) as f64 / 7.0;
+                    (Axle::new(j), sys.track.shape_at(x).unwrap())
+                })
+                .collect();
+            stepper.flexibility(&on_track);
+            let ws = &stepper.ws;
+            let entry = |c: usize, b: usize| ws.values[ws.row_start[c] + b - ws.reach[c].0];
+            let own_order =
+                |c: usize, b: usize| value_flexibility(&stepper.inverse, stepper.span, &on_track[c].1, &on_track[b].1);
+            let mut peak = 0.0_f64;
+            for c in 0..32 {
+                for b in ws.reach[c].0..=ws.reach[c].1 {
+                    peak = peak.max(own_order(c, b).abs());
+                }
+            }
+            let mut worst = 0.0_f64;
+            for c in 0..32 {
+                let (lo, hi) = ws.reach[c];
+                assert!(hi > c && lo < c || c == 0 || c == 31, "axle {c}: partners {lo}..={hi}");
+                for b in lo..=hi {
+                    let (got, want) = (entry(c, b), own_order(c, b));
+                    if b >= c {
+                        assert_eq!(got.to_bits(), want.to_bits(), "pair ({c}, {b}) summed once");
+                    } else {
+                        worst = worst.max((got - want).abs());
+                    }
+                }
+            }
+            assert!(
+                worst <= 1e-4 * f64::EPSILON * peak,
+                "{:?}: {worst:e} of {peak:e}",
+                config.track.support
+            );
         }
     }
 
