@@ -707,7 +707,18 @@ fn decay_width(factor: &BandLdlt, track: &Track, tolerance: f64) -> usize {
 mod tests {
     use super::*;
     use crate::model::config::Config;
-    use crate::model::track::TrackExtent;
+    use crate::model::track::{Rail, Support, TrackExtent};
+
+    /// The 8-car train in its window on `support`, with `rail`.
+    fn eight_cars_in_the_window(support: Support, rail: Rail) -> Config {
+        let mut c = Config {
+            vehicles: 8,
+            ..Config::default()
+        };
+        c.track.extent = TrackExtent::Endless;
+        (c.track.support, c.track.rail) = (support, rail);
+        c
+    }
 
     /// The stepper's track solve (interleaved chunks on half-bands 3 and 4, each started from a
     /// wrong carry twice the inverse's decay width early, four chunks side by side in two SSE2
@@ -720,22 +731,32 @@ mod tests {
     /// without its warm-up misses its carry by the whole response.
     #[test]
     fn the_interleaved_track_solve_gives_the_one_chains_results_to_a_rounding() {
-        use crate::model::track::Support;
-        let window = |support| {
-            let mut c = Config {
-                vehicles: 8,
-                ..Config::default()
-            };
-            c.track.extent = TrackExtent::Endless;
-            c.track.support = support;
-            c
-        };
         let cases = [
-            (window(Support::Continuous), 1e-4, true),
-            (window(Support::Continuous), 2.5e-5, true),
-            (window(Support::TwoLayer), 1e-4, true),
-            (window(Support::TwoLayer), 2.5e-5, true),
-            (window(Support::ThreeLayer), 1e-4, false),
+            (
+                eight_cars_in_the_window(Support::Continuous, Rail::EulerBernoulli),
+                1e-4,
+                true,
+            ),
+            (
+                eight_cars_in_the_window(Support::Continuous, Rail::EulerBernoulli),
+                2.5e-5,
+                true,
+            ),
+            (
+                eight_cars_in_the_window(Support::TwoLayer, Rail::EulerBernoulli),
+                1e-4,
+                true,
+            ),
+            (
+                eight_cars_in_the_window(Support::TwoLayer, Rail::EulerBernoulli),
+                2.5e-5,
+                true,
+            ),
+            (
+                eight_cars_in_the_window(Support::ThreeLayer, Rail::EulerBernoulli),
+                1e-4,
+                false,
+            ),
             (Config::default(), 1e-4, false),
         ];
         for (config, h, chunked) in cases {
@@ -783,19 +804,9 @@ mod tests {
     /// and 4e-30 on the window: the pairs that round differently are far apart).
     #[test]
     fn mirrored_flexibility_is_each_pairs_own_sum_to_a_rounding() {
-        use crate::model::track::Support;
-        let window = |support| {
-            let mut c = Config {
-                vehicles: 8,
-                ..Config::default()
-            };
-            c.track.extent = TrackExtent::Endless;
-            c.track.support = support;
-            c
-        };
         for config in [
-            window(Support::Continuous),
-            window(Support::ThreeLayer),
+            eight_cars_in_the_window(Support::Continuous, Rail::EulerBernoulli),
+            eight_cars_in_the_window(Support::ThreeLayer, Rail::EulerBernoulli),
             Config::default(),
         ] {
             let sys = System::new(&config).unwrap();
@@ -847,21 +858,11 @@ mod tests {
     /// give the width of one solve per probe.
     #[test]
     fn the_factor_and_rows_computed_once_per_period_are_the_full_ones_bit_for_bit() {
-        use crate::model::track::{Rail, Support};
-        let window = |support, rail| {
-            let mut c = Config {
-                vehicles: 8,
-                ..Config::default()
-            };
-            c.track.extent = TrackExtent::Endless;
-            (c.track.support, c.track.rail) = (support, rail);
-            c
-        };
         let cases = [
             Config::default(),
-            window(Support::Continuous, Rail::EulerBernoulli),
-            window(Support::ThreeLayer, Rail::EulerBernoulli),
-            window(Support::TwoLayer, Rail::Timoshenko),
+            eight_cars_in_the_window(Support::Continuous, Rail::EulerBernoulli),
+            eight_cars_in_the_window(Support::ThreeLayer, Rail::EulerBernoulli),
+            eight_cars_in_the_window(Support::TwoLayer, Rail::Timoshenko),
         ];
         for config in &cases {
             let sys = System::new(config).unwrap();
