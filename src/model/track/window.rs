@@ -279,4 +279,26 @@ mod tests {
             "track.window.margin"
         );
     }
+
+    /// The data under the window repeat but for the gaps: a uniform stretch and one whose
+    /// sleepers are voided here and there do (their all-bearing track repeats: its band of A⁻¹ is
+    /// computed whole), one where any other field changes does not (its band is computed on
+    /// demand, rebuilt at every shift).
+    #[test]
+    fn the_support_repeats_whatever_the_gaps() {
+        let under = |data: Vec<[f64; 13]>| RouteUnderWindow { start: 0, data };
+        let uniform = [1.0; 13];
+        let mut voided = uniform;
+        voided[Changed::GAP] = 5e-4;
+        assert!(under(vec![uniform; 4]).support_repeats());
+        assert!(under(vec![uniform, voided, uniform, voided]).support_repeats());
+        for field in (0..13).filter(|&f| f != Changed::GAP) {
+            let mut changed = uniform;
+            changed[field] = 1.2;
+            assert!(
+                !under(vec![uniform, uniform, changed, uniform]).support_repeats(),
+                "field {field}"
+            );
+        }
+    }
 }
