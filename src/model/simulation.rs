@@ -601,14 +601,7 @@ impl Simulation {
             });
         }
         let (sys, state) = (&self.system, &mut self.state);
-        let origin = sys.origin(state.window_start);
-        self.contacts.update(
-            (&sys.track, origin),
-            &sys.train,
-            &sys.irregularity,
-            &motion,
-            &state.in_contact,
-        );
+        state.update_contacts(sys, &mut self.contacts, &motion);
         let in_use = sys.refinement.step(state.refinement);
         let track = self.steppers.advance(sys, h, in_use, &mut self.contacts, state)?;
         state.motion = motion;

@@ -175,20 +175,26 @@ impl State {
         Ok(())
     }
 
+    /// The wheels' contact set for a step from this state to the train's `motion`: the rail under
+    /// each wheel of the track this state is on, its irregularity, and the contact flags it
+    /// starts from.
+    pub fn update_contacts(&self, sys: &System, contacts: &mut ContactSet, motion: &TrainMotion) {
+        contacts.update(
+            (&sys.track, sys.origin(self.window_start)),
+            &sys.train,
+            &sys.irregularity,
+            motion,
+            &self.in_contact,
+        );
+    }
+
     /// How far the state's contact forces are from what the law gives at its displacements, in
     /// axle loads, and its wheels from the rail under the rigid law, m (the worst axle of each):
     /// the solvers leave both at round-off (`contact_tolerance` for the nonlinear law), so a
     /// crafted state with a force its displacements do not explain shows here. `contacts` is
     /// scratch (every step rebuilds it).
     pub fn contact_misfit(&self, sys: &System, contacts: &mut ContactSet) -> ContactMisfit {
-        let origin = sys.origin(self.window_start);
-        contacts.update(
-            (&sys.track, origin),
-            &sys.train,
-            &sys.irregularity,
-            &self.motion,
-            &self.in_contact,
-        );
+        self.update_contacts(sys, contacts, &self.motion);
         let q = sys.train.axle_load;
         let mut misfit = ContactMisfit {
             tension: (f64::NEG_INFINITY, 0),
@@ -556,6 +562,16 @@ mod tests {
         assert!(!back.is_finite());
     }
 
+    /// The paper scenario's system and its start.
+    fn paper_start() -> (System, State) {
+        use crate::model::config::Config;
+        use crate::model::contact::ContactSet;
+        let sys = System::new(&Config::default()).unwrap();
+        let mut contacts = ContactSet::new(sys.law, sys.train.axles(), sys.train.axle_load);
+        let start = State::at_start(&sys, &mut contacts, &Inputs::zero());
+        (sys, start)
+    }
+
     /// The three separate passes [`State::settle`] replaces: flush, finiteness, bounds.
     fn settled_by_three_passes(state: &mut State, sys: &System, h: f64) -> Result<(), Unsettled> {
         state.flush_tiny(sys.config.solver.flush_below);
@@ -569,11 +585,7 @@ mod tests {
 
     #[test]
     fn one_settling_pass_gives_the_three_passes_verdicts_and_state() {
-        use crate::model::config::Config;
-        use crate::model::contact::ContactSet;
-        let sys = System::new(&Config::default()).unwrap();
-        let mut contacts = ContactSet::new(sys.law, sys.train.axles(), sys.train.axle_load);
-        let start = State::at_start(&sys, &mut contacts, &Inputs::zero());
+        let (sys, start) = paper_start();
         let (n, h) = (start.q.len(), 1e-4);
         assert!(n % 4 != 0, "{n} DOFs: the last ones are a tail");
         let bound = |i: usize| sys.dof_bounds.track[i];
@@ -630,11 +642,7 @@ mod tests {
     /// pass, flush, are not finite or leave their bounds (in the whole chunks and in the tail).
     #[test]
     fn the_fused_corrector_gives_the_corrector_then_settle_bit_for_bit() {
-        use crate::model::config::Config;
-        use crate::model::contact::ContactSet;
-        let sys = System::new(&Config::default()).unwrap();
-        let mut contacts = ContactSet::new(sys.law, sys.train.axles(), sys.train.axle_load);
-        let start = State::at_start(&sys, &mut contacts, &Inputs::zero());
+        let (sys, start) = paper_start();
         let (n, h) = (start.q.len(), 1e-4);
         let nm = Newmark::new(h);
         let bound = |i: usize| sys.dof_bounds.track[i];

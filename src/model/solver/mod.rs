@@ -320,13 +320,7 @@ mod tests {
         let mut contacts = ContactSet::new(sys.law, sys.train.axles(), sys.train.axle_load);
         for &h in hs {
             let motion = state.motion.advanced(h, state.inputs.train_acceleration);
-            contacts.update(
-                (&sys.track, sys.origin(state.window_start)),
-                &sys.train,
-                &sys.irregularity,
-                &motion,
-                &state.in_contact,
-            );
+            state.update_contacts(sys, &mut contacts, &motion);
             steppers
                 .advance(sys, h, sys.config.solver.dt, &mut contacts, state)
                 .unwrap();

@@ -322,13 +322,7 @@ mod tests {
         let mut contacts = ContactSet::new(sys.law, sys.train.axles(), sys.train.axle_load);
         let mut state = before.clone();
         let motion = state.motion.advanced(h, state.inputs.train_acceleration);
-        contacts.update(
-            (&sys.track, sys.origin(state.window_start)),
-            &sys.train,
-            &sys.irregularity,
-            &motion,
-            &state.in_contact,
-        );
+        state.update_contacts(&sys, &mut contacts, &motion);
         stepper.advance(&sys, &mut contacts, &mut state).unwrap();
         state
     }
