@@ -284,6 +284,47 @@ fn alternated_minima(a: impl Fn() -> f64, b: impl Fn() -> f64) -> (f64, f64) {
     (0..3).fold((f64::INFINITY, f64::INFINITY), |(ma, mb), _| (ma.min(a()), mb.min(b())))
 }
 
+/// Peak and held heap bytes of one instance of `cfg` from its set-up through `seconds` of calls
+/// of `call` (a call that is not a whole number of steps ends on a shortened step, whose stepper
+/// is cached beside dt's).
+fn heap_of(cfg: &Config, seconds: f64, call: f64) -> (usize, usize) {
+    let before = LIVE.load(Ordering::Relaxed);
+    PEAK.store(before, Ordering::Relaxed);
+    let mut sim = Simulation::new(cfg).unwrap();
+    for _ in 0..(seconds / call).round() as usize {
+        sim.step(call).unwrap();
+    }
+    let held = LIVE.load(Ordering::Relaxed) - before;
+    drop(sim);
+    (PEAK.load(Ordering::Relaxed) - before, held)
+}
+
+/// The memory rows: the paper's instance, and the 8-car window on the continuous support and on
+/// three layers, stepped by dt and by calls of 1.5 dt (two steppers cached).
+fn memory_rows() {
+    println!(
+        "| peak heap of one instance, paper scenario | {:.1} KiB |",
+        heap_of(&Config::default(), 0.5, 1e-4).0 as f64 / 1024.0
+    );
+    for support in [Support::Continuous, Support::ThreeLayer] {
+        let mut train = endless(8, 60.0);
+        train.track.support = support;
+        let kib = |(peak, held): (usize, usize)| {
+            format!(
+                "{:.0} KiB peak, {:.0} KiB held",
+                peak as f64 / 1024.0,
+                held as f64 / 1024.0
+            )
+        };
+        println!(
+            "| heap of one instance, the default 8-car train in its window, {}: calls of dt; of 1.5 dt | {}; {} |",
+            support.describe(),
+            kib(heap_of(&train, 0.05, 1e-4)),
+            kib(heap_of(&train, 0.05, 1.5e-4))
+        );
+    }
+}
+
 /// The window's rows: the cost does not grow along the route, a window step costs what a fixed
 /// section's step of the same size does, and the default train's speed against real time.
 fn window_rows() {
@@ -489,6 +530,11 @@ fn main() {
         timoshenko_rail();
         return;
     }
+    // `cargo bench --bench performance -- memory`: the memory rows alone.
+    if std::env::args().skip(1).any(|a| a == "memory") {
+        memory_rows();
+        return;
+    }
     // `cargo bench --bench performance -- contact`: the contact laws' rows alone.
     if std::env::args().skip(1).any(|a| a == "contact") {
         contact_rows();
@@ -577,15 +623,7 @@ fn main() {
     route_rows();
     varying_steps();
 
-    let before = LIVE.load(Ordering::Relaxed);
-    PEAK.store(before, Ordering::Relaxed);
-    let mut sim = Simulation::new(&Config::default()).unwrap();
-    sim.step(0.5).unwrap();
-    let peak = PEAK.load(Ordering::Relaxed) - before;
-    println!(
-        "| peak heap of one instance, paper scenario | {:.1} KiB |",
-        peak as f64 / 1024.0
-    );
+    memory_rows();
 
     let random = RailConfig {
         psd: Spectrum::from_code(1).expect("German low"),

@@ -759,7 +759,9 @@ impl Simulation {
         self.system.irregularity.profile_points()
     }
 
-    /// Memory held by the step solvers' inverse bands, bytes (at most `solver.max_inverse_bytes`).
+    /// Memory the solver's budget counts for the cached steppers' inverse bands, bytes (at most
+    /// `solver.max_inverse_bytes`): each band at its full size, which bounds what it holds (a
+    /// band whose rows repeat with the track's period holds one period's rows and its ends').
     pub fn solver_bytes(&self) -> usize {
         self.steppers.inverse_bytes()
     }

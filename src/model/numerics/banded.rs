@@ -757,23 +757,50 @@ impl BandLdlt {
             }
             row[0] = diagonal;
         }
-        InverseBand::from_upper(n, width, &upper)
+        InverseBand::from_upper(n, width, &upper, self.repeats.period())
     }
 
     /// The band of [`Self::inverse_band`] with no row computed yet: [`Self::fill_inverse_rows`]
     /// computes the rows that a step reads (only computed rows may be read). For a step length
     /// used once or a few times, where computing the whole band would cost many steps.
     pub fn inverse_on_demand(&self, width: usize) -> InverseBand {
-        InverseBand::on_demand(self.dim(), width.min(self.dim() - 1).max(self.half_band))
+        let mut band = InverseBand {
+            n: 0,
+            width: 0,
+            rows: Vec::new(),
+            slot: Vec::new(),
+            filled: Vec::new(),
+            scratch: Vec::new(),
+        };
+        self.reuse_on_demand(&mut band, width);
+        band
     }
 
     /// `band` made this factor's band of [`Self::inverse_on_demand`], in its own buffers: its
-    /// stale rows are not cleared, since no row is read before it is computed.
+    /// stale rows are not cleared, since no row is read before it is computed. A block whose
+    /// rows are those of an earlier block (where the factor repeats) shares that block's storage,
+    /// so a uniform stretch stores one period's blocks.
     pub fn reuse_on_demand(&self, band: &mut InverseBand, width: usize) {
         let (n, width) = (self.dim(), width.min(self.dim() - 1).max(self.half_band));
-        band.n = n;
-        band.width = width;
-        band.rows.resize(n * (2 * width + 1), 0.0);
+        let stride = 2 * width + 1;
+        (band.n, band.width) = (n, width);
+        band.slot.clear();
+        let mut stored = 0;
+        for start in (0..n).step_by(INVERSE_BLOCK) {
+            let rows = start..(start + INVERSE_BLOCK).min(n);
+            match self.repeats.source_block(start, width) {
+                Some(source) => band.slot.extend_from_within(source..source + rows.len()),
+                None => {
+                    band.slot.extend((stored..stored + rows.len()).map(|s| s as u32));
+                    stored += INVERSE_BLOCK;
+                }
+            }
+        }
+        if stored * stride * 8 + n * 4 >= n * stride * 8 {
+            // Sharing would save nothing: row i in slot i.
+            (band.slot, stored) = (Vec::new(), n);
+        }
+        band.rows.resize(stored * stride, 0.0);
         band.filled.clear();
         band.filled.resize(n.div_ceil(INVERSE_BLOCK), false);
         band.scratch.resize(2 * width + INVERSE_BLOCK, [0.0; INVERSE_BLOCK]);
@@ -787,8 +814,9 @@ impl BandLdlt {
     /// its block alone, not on which rows were asked for before. No allocation.
     ///
     /// Where the factor repeats with the track's period around the block, the block's rows are
-    /// those of the block a whole number of periods before it, bit for bit: they are copied from
-    /// it (computed first if it is not yet), so a uniform stretch costs one period's blocks.
+    /// those of the block a whole number of periods before it, bit for bit: they are read from
+    /// its storage (computed first if they are not yet), so a uniform stretch costs one period's
+    /// blocks.
     pub fn fill_inverse_rows(&self, band: &mut InverseBand, j: usize) {
         let block = j / INVERSE_BLOCK;
         if band.filled.get(block).is_none_or(|&f| f) {
@@ -801,9 +829,11 @@ impl BandLdlt {
         if !band.filled[source / INVERSE_BLOCK] {
             self.solve_inverse_block(band, source / INVERSE_BLOCK);
         }
-        let stride = 2 * band.width + 1;
-        band.rows
-            .copy_within(source * stride..(source + INVERSE_BLOCK) * stride, start * stride);
+        if band.slot.is_empty() {
+            let stride = 2 * band.width + 1;
+            band.rows
+                .copy_within(source * stride..(source + INVERSE_BLOCK) * stride, start * stride);
+        }
         band.filled[block] = true;
     }
 
@@ -815,6 +845,8 @@ impl BandLdlt {
         let lanes = INVERSE_BLOCK.min(n - start);
         let top = (start + INVERSE_BLOCK - 1 + width).min(n - 1);
         let bottom = start.saturating_sub(width);
+        // A solved block's rows are its own: stored in consecutive slots.
+        let first_slot = band.slot_of(start);
         let x = &mut band.scratch[..=top - bottom];
         x.fill([0.0; INVERSE_BLOCK]);
         // Forward: L y = e_c for the block's columns (zero above the block).
@@ -845,7 +877,7 @@ impl BandLdlt {
         let stride = 2 * width + 1;
         for (c, row) in (start..start + lanes).enumerate() {
             let first = row.saturating_sub(width);
-            let stored = &mut band.rows[row * stride + first + width - row..];
+            let stored = &mut band.rows[(first_slot + c) * stride + first + width - row..];
             for (z, solved) in stored
                 .iter_mut()
                 .zip(&x[first - bottom..=(row + width).min(n - 1) - bottom])
@@ -857,17 +889,30 @@ impl BandLdlt {
     }
 }
 
+/// Whether x and y hold the same bits, entry by entry.
+pub(crate) fn same_bits(x: &[f64], y: &[f64]) -> bool {
+    x.len() == y.len() && x.iter().zip(y).all(|(a, b)| a.to_bits() == b.to_bits())
+}
+
 /// Rows of an on-demand inverse band computed together (one SIMD lane each).
 pub const INVERSE_BLOCK: usize = 4;
 
 /// The band of a symmetric inverse, |i - j| <= width, stored by full rows so that any column
 /// (= row, by symmetry) is one contiguous slice; zero beyond the band.
+///
+/// A whole band stores each distinct row once (issue 26): in the interior of a track that repeats
+/// with its period, row i + period is row i bit for bit (entry by entry relative to the
+/// diagonal), so the rows the axles read are one period's, a few KB in L1, and the band's memory
+/// is its ends' rows plus one period's instead of every row's.
 #[derive(Clone, Debug)]
 pub struct InverseBand {
     n: usize,
     width: usize,
-    /// rows[i * (2 width + 1) + (j + width - i)] = Z[i][j].
+    /// Stored rows of 2 width + 1 entries: the row in storage slot s holds, at `s * (2 width + 1)
+    /// + (j + width - i)`, Z[i][j] of every row i stored in slot s.
     rows: Vec<f64>,
+    /// The storage slot of each row, for a band whose rows repeat; empty: row i in slot i.
+    slot: Vec<u32>,
     /// For a band computed on demand, whether each block of [`INVERSE_BLOCK`] rows is computed
     /// (empty for a complete band), and the block solve's workspace.
     filled: Vec<bool>,
@@ -875,46 +920,86 @@ pub struct InverseBand {
 }
 
 impl InverseBand {
-    fn on_demand(n: usize, width: usize) -> Self {
-        Self {
-            n,
-            width,
-            rows: vec![0.0; n * (2 * width + 1)],
-            filled: vec![false; n.div_ceil(INVERSE_BLOCK)],
-            scratch: vec![[0.0; INVERSE_BLOCK]; 2 * width + INVERSE_BLOCK],
-        }
-    }
-
     /// Whether every row is computed (a band from [`BandLdlt::inverse_band`]).
     pub fn is_complete(&self) -> bool {
         self.filled.is_empty()
     }
 
-    fn from_upper(n: usize, width: usize, upper: &[f64]) -> Self {
+    /// The band from its upper half (`upper[i * (width + 1) + d]` = Z[i][i + d]), each row shared
+    /// with the row `period` before it where the two are equal bit for bit (`period` 0: none),
+    /// and a row stored per row where sharing would save nothing.
+    fn from_upper(n: usize, width: usize, upper: &[f64], period: usize) -> Self {
         let stride = 2 * width + 1;
-        let mut rows = vec![0.0; n * stride];
+        let mut rows = Vec::new();
+        let mut slot = Vec::with_capacity(n);
+        let mut row = vec![0.0; stride];
         for i in 0..n {
+            // Z[i][i + d]: upper[i][d] for d >= 0, and by symmetry upper[i + d][-d] for d < 0.
+            row.fill(0.0);
             for d in 0..=width.min(n - 1 - i) {
-                let z = upper[i * (width + 1) + d];
-                rows[i * stride + width + d] = z;
-                rows[(i + d) * stride + width - d] = z;
+                row[width + d] = upper[i * (width + 1) + d];
             }
+            for d in 1..=width.min(i) {
+                row[width - d] = upper[(i - d) * (width + 1) + d];
+            }
+            let earlier = (period > 0 && i >= period).then(|| slot[i - period] as usize);
+            let shared = earlier.filter(|&s| same_bits(&rows[s * stride..(s + 1) * stride], &row));
+            slot.push(shared.unwrap_or_else(|| {
+                rows.extend_from_slice(&row);
+                rows.len() / stride - 1
+            }) as u32);
         }
+        if rows.len() * 8 + slot.len() * 4 >= n * stride * 8 {
+            // One row per row: no map needed (and the rows are already in order when none repeat).
+            rows = (0..n)
+                .flat_map(|i| {
+                    let s = slot[i] as usize;
+                    rows[s * stride..(s + 1) * stride].iter().copied()
+                })
+                .collect();
+            slot = Vec::new();
+        }
+        rows.shrink_to_fit();
         Self {
             n,
             width,
             rows,
+            slot,
             filled: Vec::new(),
             scratch: Vec::new(),
         }
+    }
+
+    /// The storage slot of row i.
+    #[inline(always)]
+    fn slot_of(&self, i: usize) -> usize {
+        if self.slot.is_empty() {
+            i
+        } else {
+            self.slot[i] as usize
+        }
+    }
+
+    /// The stored row i: Z[i][i - width..=i + width].
+    #[inline(always)]
+    fn row(&self, i: usize) -> &[f64] {
+        let (stride, s) = (2 * self.width + 1, self.slot_of(i));
+        &self.rows[s * stride..(s + 1) * stride]
     }
 
     pub fn width(&self) -> usize {
         self.width
     }
 
+    /// Bytes the band holds: its distinct rows and, where rows are shared, the map of slots.
     pub fn bytes(&self) -> usize {
-        self.rows.len() * std::mem::size_of::<f64>()
+        self.rows.len() * std::mem::size_of::<f64>() + self.slot.len() * std::mem::size_of::<u32>()
+    }
+
+    /// Bytes of every row stored apart, n (2 width + 1) entries: what [`Self::bytes`] never
+    /// exceeds, and what the solver's memory budget counts (known before the band is computed).
+    pub fn full_bytes(&self) -> usize {
+        self.n * (2 * self.width + 1) * std::mem::size_of::<f64>()
     }
 
     /// Z[i][j], zero beyond the stored band.
@@ -922,7 +1007,7 @@ impl InverseBand {
         if i.abs_diff(j) > self.width {
             0.0
         } else {
-            self.rows[i * (2 * self.width + 1) + j + self.width - i]
+            self.row(i)[j + self.width - i]
         }
     }
 
@@ -963,10 +1048,9 @@ impl InverseBand {
 
     /// Column j within the band: (first row index, Z[first..first + len][j]).
     pub fn column(&self, j: usize) -> (usize, &[f64]) {
-        let stride = 2 * self.width + 1;
         let first = j.saturating_sub(self.width);
         let last = (j + self.width).min(self.n - 1);
-        let row = &self.rows[j * stride..(j + 1) * stride];
+        let row = self.row(j);
         (first, &row[first + self.width - j..=last + self.width - j])
     }
 }

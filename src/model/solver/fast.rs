@@ -199,9 +199,10 @@ impl FastStepper {
         !self.inverse.is_complete()
     }
 
-    /// Bytes held by the stored band of A⁻¹ (the stepper's dominant memory).
+    /// Bytes the memory budget counts for the band of A⁻¹ (the stepper's dominant memory): its
+    /// rows stored apart, a bound on what it holds (one period's rows where they repeat).
     pub fn inverse_bytes(&self) -> usize {
-        self.inverse.bytes()
+        self.inverse.full_bytes()
     }
 
     /// One Newmark step of length nm.h to the contact set's instant, the contact law iterated to
@@ -707,6 +708,7 @@ fn decay_width(factor: &BandLdlt, track: &Track, tolerance: f64) -> usize {
 mod tests {
     use super::*;
     use crate::model::config::Config;
+    use crate::model::numerics::banded::same_bits;
     use crate::model::track::{Rail, Support, TrackExtent};
 
     /// The 8-car train in its window on `support`, with `rail`.
@@ -853,7 +855,8 @@ mod tests {
 
     /// The step matrix factored once per period (its repeated rows copied) against every row
     /// computed, on the paper's section, the 8-car window on the three supports and the
-    /// Timoshenko rail, at dt and at a shortened step: the same solves and the same on-demand
+    /// Timoshenko rail, at dt and at a shortened step: the same solves, the same whole band of
+    /// A⁻¹ (its repeated rows stored once, in under half the memory) and the same on-demand
     /// rows of A⁻¹ bit for bit, with most rows copied; and the width's probes solved side by side
     /// give the width of one solve per probe.
     #[test]
@@ -885,26 +888,29 @@ mod tests {
                     let mut other = b.clone();
                     periodic.solve_in_place(&mut b);
                     every_row.solve_in_place(&mut other);
-                    assert!(b.iter().zip(&other).all(|(x, y)| x.to_bits() == y.to_bits()), "{label}");
+                    assert!(same_bits(&b, &other), "{label}");
                 }
                 let width = decay_width(&periodic, &sys.track, config.solver.inverse_tolerance);
                 assert_eq!(
                     width,
                     scalar_decay_width(&every_row, &sys.track, config.solver.inverse_tolerance)
                 );
+                let (shared, own) = (periodic.inverse_band(width), every_row.inverse_band(width));
+                for j in 0..n {
+                    assert!(
+                        same_bits(shared.column(j).1, own.column(j).1),
+                        "{label}: row {j} of A⁻¹"
+                    );
+                }
+                let (kept, all) = (shared.bytes(), own.bytes());
+                assert!(kept * 2 < all, "{label}: {kept} bytes of {all} stored");
                 let (mut rows, mut full) = (periodic.inverse_on_demand(width), every_row.inverse_on_demand(width));
                 for j in (0..n).rev() {
                     periodic.fill_inverse_rows(&mut rows, j);
                     every_row.fill_inverse_rows(&mut full, j);
                 }
                 for j in 0..n {
-                    let same = rows
-                        .column(j)
-                        .1
-                        .iter()
-                        .zip(full.column(j).1)
-                        .all(|(x, y)| x.to_bits() == y.to_bits());
-                    assert!(same, "{label}: row {j} of A⁻¹");
+                    assert!(same_bits(rows.column(j).1, full.column(j).1), "{label}: row {j} of A⁻¹");
                 }
             }
         }

@@ -11,7 +11,7 @@
 //! rows within the band's width of it, so a block whose neighbourhood lies where the factor
 //! repeats has the rows of the block a whole number of periods before it, bit for bit.
 
-use super::{BandLdlt, NotPositiveDefinite, SymBand, INVERSE_BLOCK};
+use super::{same_bits, BandLdlt, NotPositiveDefinite, SymBand, INVERSE_BLOCK};
 
 /// Where a factor repeats: `period` rows, and the row ranges [lo, hi) within which row i equals
 /// row i + period (its L entries and its pivot, bit for bit) whenever both lie in the range.
@@ -22,6 +22,11 @@ pub(super) struct Repeats {
 }
 
 impl Repeats {
+    /// The period the rows were compared over (0: none).
+    pub(super) fn period(&self) -> usize {
+        self.period
+    }
+
     /// The start of an earlier block with the rows of the block at `start`, for a band of
     /// `width`: a whole number of periods (and of blocks) before it, the factor's rows from
     /// `width` before it to `width` past `start`'s block repeating between the two.
@@ -158,17 +163,16 @@ fn upper_row_repeats(a: &SymBand, i: usize, period: usize) -> bool {
         &a.upper[i * w..(i + 1) * w],
         &a.upper[(i - period) * w..(i - period + 1) * w],
     );
-    row.iter().zip(before).all(|(x, y)| x.to_bits() == y.to_bits())
+    same_bits(row, before)
 }
 
 /// Whether the factor's rows i - hb..i equal those one period before, bit for bit.
 fn factor_settled(lower: &[f64], diag: &[f64], w: usize, i: usize, period: usize) -> bool {
     let rows = i + 1 - w..i;
-    let same = |x: &[f64], y: &[f64]| x.iter().zip(y).all(|(a, b)| a.to_bits() == b.to_bits());
-    same(
+    same_bits(
         &lower[rows.start * w..rows.end * w],
         &lower[(rows.start - period) * w..(rows.end - period) * w],
-    ) && same(&diag[rows.clone()], &diag[rows.start - period..rows.end - period])
+    ) && same_bits(&diag[rows.clone()], &diag[rows.start - period..rows.end - period])
 }
 
 impl BandLdlt {
@@ -263,7 +267,9 @@ mod tests {
     }
 
     /// The rows of A⁻¹ computed on demand from a factor that repeats: the rows of the factor that
-    /// does not know it repeats, bit for bit, interior blocks copied from an earlier block.
+    /// does not know it repeats, bit for bit, interior blocks read from an earlier block's
+    /// storage: under 3/4 of the memory, 52-69 % here (each run of repeats stores its first
+    /// period's blocks; the two ends and the local change store their own).
     #[test]
     fn rows_of_the_inverse_copied_across_periods_are_the_solved_rows_bit_for_bit() {
         for (hb, p) in [(3, 2), (6, 6)] {
@@ -280,7 +286,16 @@ mod tests {
                 periodic.fill_inverse_rows(&mut copied, j);
                 every_row.fill_inverse_rows(&mut solved, j);
             }
-            assert_eq!(bits(&copied.rows), bits(&solved.rows), "half-band {hb}, period {p}");
+            for j in 0..n {
+                let (x, y) = (copied.column(j).1, solved.column(j).1);
+                assert!(same_bits(x, y), "half-band {hb}, period {p}: row {j}");
+            }
+            assert!(
+                4 * copied.bytes() < 3 * solved.bytes(),
+                "half-band {hb}, period {p}: {} bytes of {}",
+                copied.bytes(),
+                solved.bytes()
+            );
         }
     }
 
