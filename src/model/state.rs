@@ -35,6 +35,25 @@ impl Clock {
 const MAX_CLOCK_STEPS: u64 = 1 << 53;
 const MAX_CLOCK_TIME: f64 = (1u64 << 41) as f64;
 
+/// `to` <- `from`. A forward copy whose destination lies 8 to 24 bytes past its source modulo
+/// 4 KiB runs about 20 times slower on the cores measured (each load waits on the store just
+/// before it, whose address matches its low 12 bits): 1.2 us instead of 50 ns for a track vector
+/// of the paper's section, three of them per call. Such a pair is copied from its end, four
+/// entries at a time, where the stores never precede a load of the same low address bits.
+fn copy_unaliased(to: &mut [f64], from: &[f64]) {
+    assert_eq!(to.len(), from.len(), "state copy: vectors of different lengths");
+    let ahead = (to.as_ptr() as usize).wrapping_sub(from.as_ptr() as usize) % 4096;
+    if !(1..32).contains(&ahead) {
+        return to.copy_from_slice(from);
+    }
+    let rest = to.len() % 4;
+    for (t, f) in to[rest..].rchunks_exact_mut(4).zip(from[rest..].rchunks_exact(4)) {
+        let block: [f64; 4] = f.try_into().expect("chunks of four");
+        t.copy_from_slice(&block);
+    }
+    to[..rest].copy_from_slice(&from[..rest]);
+}
+
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct State {
     pub clock: Clock,
@@ -343,7 +362,7 @@ impl State {
             (&mut self.xdd, &other.xdd),
             (&mut self.p, &other.p),
         ] {
-            to.copy_from_slice(from);
+            copy_unaliased(to, from);
         }
         self.in_contact.copy_from_slice(&other.in_contact);
         self.inputs.actuator.copy_from_slice(&other.inputs.actuator);
@@ -529,6 +548,28 @@ fn sum_is_finite(v: &[f64]) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The copy is exact whichever way it runs: destinations 0 to 40 bytes past the source modulo
+    /// 4 KiB (8 to 24: copied from the end), lengths around the four-entry blocks.
+    #[test]
+    fn a_copy_from_its_end_copies_what_a_forward_copy_does() {
+        let from: Vec<f64> = (0..402).map(|i| (0.37 * i as f64).sin()).collect();
+        let mut to = vec![7.0; 402 + 1024];
+        for ahead in [0, 8, 16, 24, 40] {
+            for n in [0, 1, 3, 4, 5, 402] {
+                to.fill(7.0);
+                let past = (to.as_ptr() as usize).wrapping_sub(from.as_ptr() as usize) % 4096;
+                let start = (ahead + 4096 - past) % 4096 / 8;
+                copy_unaliased(&mut to[start..start + n], &from[..n]);
+                assert_eq!(&to[start..start + n], &from[..n], "{ahead} bytes ahead, {n} entries");
+                let others = to[..start].iter().chain(&to[start + n..]);
+                assert!(
+                    others.into_iter().all(|&v| v == 7.0),
+                    "{ahead} bytes ahead, {n} entries"
+                );
+            }
+        }
+    }
 
     #[test]
     fn a_state_with_nan_and_infinity_serializes_and_reads_back_bit_for_bit() {

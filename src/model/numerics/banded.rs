@@ -725,8 +725,9 @@ impl BandLdlt {
     }
 
     /// The entries of A⁻¹ within `width` of the diagonal, computed exactly by the
-    /// selected-inversion recurrence Z = D⁻¹L⁻¹ + (I - Lᵀ) Z (each needed entry lies in the band).
-    pub fn inverse_band(&self, width: usize) -> InverseBand {
+    /// selected-inversion recurrence Z = D⁻¹L⁻¹ + (I - Lᵀ) Z (each needed entry lies in the band),
+    /// each row stored with `pad` zeros beyond the band on either side (see [`InverseBand`]).
+    pub fn inverse_band(&self, width: usize, pad: usize) -> InverseBand {
         let n = self.dim();
         let hb = self.half_band;
         let w = hb + 1;
@@ -757,22 +758,23 @@ impl BandLdlt {
             }
             row[0] = diagonal;
         }
-        InverseBand::from_upper(n, width, &upper, self.repeats.period())
+        InverseBand::from_upper(n, (width, pad), &upper, self.repeats.period())
     }
 
     /// The band of [`Self::inverse_band`] with no row computed yet: [`Self::fill_inverse_rows`]
     /// computes the rows that a step reads (only computed rows may be read). For a step length
     /// used once or a few times, where computing the whole band would cost many steps.
-    pub fn inverse_on_demand(&self, width: usize) -> InverseBand {
+    pub fn inverse_on_demand(&self, width: usize, pad: usize) -> InverseBand {
         let mut band = InverseBand {
             n: 0,
             width: 0,
+            pad: 0,
             rows: Vec::new(),
             slot: Vec::new(),
             filled: Vec::new(),
             scratch: Vec::new(),
         };
-        self.reuse_on_demand(&mut band, width);
+        self.reuse_on_demand(&mut band, width, pad);
         band
     }
 
@@ -780,10 +782,10 @@ impl BandLdlt {
     /// stale rows are not cleared, since no row is read before it is computed. A block whose
     /// rows are those of an earlier block (where the factor repeats) shares that block's storage,
     /// so a uniform stretch stores one period's blocks.
-    pub fn reuse_on_demand(&self, band: &mut InverseBand, width: usize) {
+    pub fn reuse_on_demand(&self, band: &mut InverseBand, width: usize, pad: usize) {
         let (n, width) = (self.dim(), width.min(self.dim() - 1).max(self.half_band));
-        let stride = 2 * width + 1;
-        (band.n, band.width) = (n, width);
+        (band.n, band.width, band.pad) = (n, width, pad);
+        let stride = band.stride();
         band.slot.clear();
         let mut stored = 0;
         for start in (0..n).step_by(INVERSE_BLOCK) {
@@ -830,7 +832,7 @@ impl BandLdlt {
             self.solve_inverse_block(band, source / INVERSE_BLOCK);
         }
         if band.slot.is_empty() {
-            let stride = 2 * band.width + 1;
+            let stride = band.stride();
             band.rows
                 .copy_within(source * stride..(source + INVERSE_BLOCK) * stride, start * stride);
         }
@@ -874,10 +876,14 @@ impl BandLdlt {
             }
             x[i - bottom] = v;
         }
-        let stride = 2 * width + 1;
+        let (stride, pad) = (2 * (width + band.pad) + 1, band.pad);
         for (c, row) in (start..start + lanes).enumerate() {
             let first = row.saturating_sub(width);
-            let stored = &mut band.rows[(first_slot + c) * stride + first + width - row..];
+            let slot = &mut band.rows[(first_slot + c) * stride..(first_slot + c + 1) * stride];
+            // The padding and the entries beyond the track's ends are zeros (a reused buffer's
+            // stale values are not).
+            slot.fill(0.0);
+            let stored = &mut slot[first + width + pad - row..];
             for (z, solved) in stored
                 .iter_mut()
                 .zip(&x[first - bottom..=(row + width).min(n - 1) - bottom])
@@ -908,8 +914,11 @@ pub const INVERSE_BLOCK: usize = 4;
 pub struct InverseBand {
     n: usize,
     width: usize,
-    /// Stored rows of 2 width + 1 entries: the row in storage slot s holds, at `s * (2 width + 1)
-    /// + (j + width - i)`, Z[i][j] of every row i stored in slot s.
+    /// Zeros stored beyond the band on either side of each row, so that the columns of an
+    /// element's DOFs (no more than `pad` apart) are read over one common range of rows.
+    pad: usize,
+    /// Stored rows of 2 (width + pad) + 1 entries: the row in storage slot s holds, at
+    /// `s * stride + (j + width + pad - i)`, Z[i][j] of every row i stored in slot s.
     rows: Vec<f64>,
     /// The storage slot of each row, for a band whose rows repeat; empty: row i in slot i.
     slot: Vec<u32>,
@@ -928,8 +937,8 @@ impl InverseBand {
     /// The band from its upper half (`upper[i * (width + 1) + d]` = Z[i][i + d]), each row shared
     /// with the row `period` before it where the two are equal bit for bit (`period` 0: none),
     /// and a row stored per row where sharing would save nothing.
-    fn from_upper(n: usize, width: usize, upper: &[f64], period: usize) -> Self {
-        let stride = 2 * width + 1;
+    fn from_upper(n: usize, (width, pad): (usize, usize), upper: &[f64], period: usize) -> Self {
+        let stride = 2 * (width + pad) + 1;
         let mut rows = Vec::new();
         let mut slot = Vec::with_capacity(n);
         let mut row = vec![0.0; stride];
@@ -937,10 +946,10 @@ impl InverseBand {
             // Z[i][i + d]: upper[i][d] for d >= 0, and by symmetry upper[i + d][-d] for d < 0.
             row.fill(0.0);
             for d in 0..=width.min(n - 1 - i) {
-                row[width + d] = upper[i * (width + 1) + d];
+                row[width + pad + d] = upper[i * (width + 1) + d];
             }
             for d in 1..=width.min(i) {
-                row[width - d] = upper[(i - d) * (width + 1) + d];
+                row[width + pad - d] = upper[(i - d) * (width + 1) + d];
             }
             let earlier = (period > 0 && i >= period).then(|| slot[i - period] as usize);
             let shared = earlier.filter(|&s| same_bits(&rows[s * stride..(s + 1) * stride], &row));
@@ -963,6 +972,7 @@ impl InverseBand {
         Self {
             n,
             width,
+            pad,
             rows,
             slot,
             filled: Vec::new(),
@@ -980,10 +990,15 @@ impl InverseBand {
         }
     }
 
-    /// The stored row i: Z[i][i - width..=i + width].
+    /// Entries per stored row.
+    fn stride(&self) -> usize {
+        2 * (self.width + self.pad) + 1
+    }
+
+    /// The stored row i: Z[i][i - width - pad..=i + width + pad] (zero beyond the band).
     #[inline(always)]
     fn row(&self, i: usize) -> &[f64] {
-        let (stride, s) = (2 * self.width + 1, self.slot_of(i));
+        let (stride, s) = (self.stride(), self.slot_of(i));
         &self.rows[s * stride..(s + 1) * stride]
     }
 
@@ -996,10 +1011,17 @@ impl InverseBand {
         self.rows.len() * std::mem::size_of::<f64>() + self.slot.len() * std::mem::size_of::<u32>()
     }
 
-    /// Bytes of every row stored apart, n (2 width + 1) entries: what [`Self::bytes`] never
-    /// exceeds, and what the solver's memory budget counts (known before the band is computed).
+    /// Bytes of every row stored apart, n (2 (width + pad) + 1) entries: what [`Self::bytes`]
+    /// never exceeds, and what the solver's memory budget counts (known before the band is
+    /// computed: [`Self::full_size`]).
     pub fn full_bytes(&self) -> usize {
-        self.n * (2 * self.width + 1) * std::mem::size_of::<f64>()
+        Self::full_size(self.n, self.width, self.pad)
+    }
+
+    /// Bytes of a band of n rows, `width` and `pad`, every row stored apart.
+    pub fn full_size(n: usize, width: usize, pad: usize) -> usize {
+        n.saturating_mul(2 * (width + pad) + 1)
+            .saturating_mul(std::mem::size_of::<f64>())
     }
 
     /// Z[i][j], zero beyond the stored band.
@@ -1007,33 +1029,25 @@ impl InverseBand {
         if i.abs_diff(j) > self.width {
             0.0
         } else {
-            self.row(i)[j + self.width - i]
+            self.row(i)[j + self.width + self.pad - i]
         }
     }
 
-    /// z += Σ_b c_b Z[.][j_b] for four columns j_0 <= j_1 <= j_2 <= j_3 (an element's DOFs), each
-    /// row's terms added in the order b = 0..4 as four column passes would, a zero coefficient
-    /// skipped; where all four columns reach (all but the band's edges) in one pass over z.
+    /// z += Σ_b c_b Z[.][j_b] for four columns j_0 <= j_1 <= j_2 <= j_3 (an element's DOFs, no
+    /// more than the padding apart), in one pass over the rows any of them reaches: each row's
+    /// terms added in the order b = 0..4 as four column passes would. Where a column does not
+    /// reach, its stored zero adds a zero, which leaves the sum as it was (but for the sign of a
+    /// zero sum).
     pub fn add_columns(&self, columns: [usize; 4], c: [f64; 4], z: &mut [f64]) {
-        let mid = columns[3].saturating_sub(self.width)..(columns[0] + self.width + 1).min(self.n);
-        let fused = !c.contains(&0.0);
-        for (&j, &cb) in columns.iter().zip(&c) {
-            if cb == 0.0 {
-                continue;
-            }
-            let (first, column) = self.column(j);
-            let end = first + column.len();
-            let (skip_start, skip_end) = if fused { (mid.start, mid.end) } else { (end, end) };
-            for i in (first..skip_start).chain(skip_end..end) {
-                z[i] += cb * column[i - first];
-            }
-        }
-        if !fused {
-            return;
-        }
+        assert!(
+            columns[3] - columns[0] <= self.pad,
+            "columns {columns:?} farther apart than the band's padding {}",
+            self.pad
+        );
+        let rows = columns[0].saturating_sub(self.width)..(columns[3] + self.width + 1).min(self.n);
         let slice = |j: usize| {
-            let (first, column) = self.column(j);
-            &column[mid.start - first..mid.end - first]
+            let at = self.width + self.pad - j;
+            &self.row(j)[rows.start + at..rows.end + at]
         };
         let (z0, z1, z2, z3) = (
             slice(columns[0]),
@@ -1041,7 +1055,7 @@ impl InverseBand {
             slice(columns[2]),
             slice(columns[3]),
         );
-        for ((((zi, a), b), d), e) in z[mid].iter_mut().zip(z0).zip(z1).zip(z2).zip(z3) {
+        for ((((zi, a), b), d), e) in z[rows.clone()].iter_mut().zip(z0).zip(z1).zip(z2).zip(z3) {
             *zi = *zi + c[0] * a + c[1] * b + c[2] * d + c[3] * e;
         }
     }
@@ -1051,7 +1065,8 @@ impl InverseBand {
         let first = j.saturating_sub(self.width);
         let last = (j + self.width).min(self.n - 1);
         let row = self.row(j);
-        (first, &row[first + self.width - j..=last + self.width - j])
+        let at = self.width + self.pad - j;
+        (first, &row[first + at..=last + at])
     }
 }
 
@@ -1113,14 +1128,27 @@ mod tests {
     fn four_columns_in_one_pass_add_what_four_column_passes_add() {
         let n = 30;
         let f = BandLdlt::factor(&sample(n)).unwrap();
-        let z = f.inverse_band(6);
+        let whole = f.inverse_band(6, 6);
+        // The same rows on demand, in the buffers of a band of another width and padding whose
+        // rows were computed (their stale values must not show through the padding).
+        let mut reused = f.inverse_on_demand(9, 2);
+        for j in 0..n {
+            f.fill_inverse_rows(&mut reused, j);
+        }
+        f.reuse_on_demand(&mut reused, 6, 6);
+        for j in 0..n {
+            f.fill_inverse_rows(&mut reused, j);
+        }
         // An element's DOFs in the middle, at either end (cut columns), and with a zero coefficient.
-        for (columns, c) in [
+        for ((columns, c), z) in [
             ([12, 13, 14, 15], [0.3, -1.1, 0.7, 2.0]),
             ([0, 1, 2, 3], [1.0, 0.5, -0.25, 0.125]),
             ([26, 27, 28, 29], [-0.6, 0.2, 0.9, -1.3]),
             ([10, 11, 15, 16], [0.4, 0.0, -0.8, 1.7]),
-        ] {
+        ]
+        .into_iter()
+        .flat_map(|case| [(case, &whole), (case, &reused)])
+        {
             let start: Vec<f64> = (0..n).map(|i| (i as f64).cos()).collect();
             let mut by_columns = start.clone();
             for (&j, &cb) in columns.iter().zip(&c) {
@@ -1197,7 +1225,7 @@ mod tests {
         let n = 23;
         let a = sample(n);
         let f = BandLdlt::factor(&a).unwrap();
-        let z = f.inverse_band(n);
+        let z = f.inverse_band(n, 2);
         for j in 0..n {
             let mut e = vec![0.0; n];
             e[j] = 1.0;
@@ -1206,7 +1234,7 @@ mod tests {
                 assert!((z.get(i, j) - ei).abs() < 1e-15, "Z[{i}][{j}]");
             }
         }
-        let narrow = f.inverse_band(5);
+        let narrow = f.inverse_band(5, 2);
         assert_eq!(narrow.get(3, 7), z.get(3, 7));
         assert_eq!(narrow.get(9, 3), 0.0);
         let (first, col) = narrow.column(2);
@@ -1225,20 +1253,23 @@ mod tests {
         // terms below the rounding of the entries.
         let n = 123;
         let f = BandLdlt::factor(&sample(n)).unwrap();
-        let (width, whole) = (36, f.inverse_band(36));
+        let (width, whole) = (36, f.inverse_band(36, 3));
         assert!(
             whole.get(60, 88).abs() < 1e-17 * whole.get(60, 60),
             "decayed within the band"
         );
-        let mut band = f.inverse_on_demand(width);
+        let mut band = f.inverse_on_demand(width, 3);
         assert!(!band.is_complete() && whole.is_complete());
         // Asked in an order that splits blocks, and a block twice: each row's values depend on
         // its block alone.
         for j in [40, 3, 122, 41, 0, 77].into_iter().chain(0..n) {
             f.fill_inverse_rows(&mut band, j);
         }
-        let mut reused = f.inverse_on_demand(width);
-        f.reuse_on_demand(&mut reused, width);
+        let mut reused = f.inverse_on_demand(width - 5, 1);
+        for j in 0..n {
+            f.fill_inverse_rows(&mut reused, j);
+        }
+        f.reuse_on_demand(&mut reused, width, 3);
         for j in (0..n).rev() {
             f.fill_inverse_rows(&mut reused, j);
         }

@@ -113,9 +113,10 @@ impl FastStepper {
     /// The stepper for step length nm.h from its track factor (the one a memory check made).
     pub fn with_factor(sys: &System, nm: Newmark, factored: Factored, band: Band) -> Result<Self, SetupError> {
         let Factored { factor, width, .. } = factored;
+        let span = sys.track.layout.element_span();
         let inverse = match band {
-            Band::Whole => factor.inverse_band(width),
-            Band::OnDemand => factor.inverse_on_demand(width),
+            Band::Whole => factor.inverse_band(width, span),
+            Band::OnDemand => factor.inverse_on_demand(width, span),
         };
         // The chunks' warm-up spans twice the inverse's decay width: their carries' error dies out.
         let factor = factor.interleaved(2 * width);
@@ -152,7 +153,7 @@ impl FastStepper {
             factor,
             inverse,
             lu: BandedLu::with_capacity(axles),
-            span: sys.track.layout.element_span(),
+            span,
             ws,
             open_layers: OpenLayers::new(),
         })
@@ -184,9 +185,10 @@ impl FastStepper {
             .law
             .coupling(&sys.vehicle, &nm, sys.train.vehicles)
             .map_err(|_| SetupError::SingularVehicle)?;
+        let span = sys.track.layout.element_span();
         match band {
-            Band::Whole => self.inverse = factor.inverse_band(width),
-            Band::OnDemand => factor.reuse_on_demand(&mut self.inverse, width),
+            Band::Whole => self.inverse = factor.inverse_band(width, span),
+            Band::OnDemand => factor.reuse_on_demand(&mut self.inverse, width, span),
         }
         // As in new: a step's factor must not depend on whether its stepper was built or renewed.
         (self.nm, self.factor) = (nm, factor.interleaved(2 * width));
@@ -585,10 +587,7 @@ impl Factored {
             }
         })?;
         let width = decay_width(&factor, &sys.track, settings.inverse_tolerance);
-        let bytes = factor
-            .dim()
-            .saturating_mul(2 * width + 1)
-            .saturating_mul(std::mem::size_of::<f64>());
+        let bytes = InverseBand::full_size(factor.dim(), width, sys.track.layout.element_span());
         Ok(Self { factor, width, bytes })
     }
 
@@ -895,7 +894,8 @@ mod tests {
                     width,
                     scalar_decay_width(&every_row, &sys.track, config.solver.inverse_tolerance)
                 );
-                let (shared, own) = (periodic.inverse_band(width), every_row.inverse_band(width));
+                let span = sys.track.layout.element_span();
+                let (shared, own) = (periodic.inverse_band(width, span), every_row.inverse_band(width, span));
                 for j in 0..n {
                     assert!(
                         same_bits(shared.column(j).1, own.column(j).1),
@@ -904,7 +904,10 @@ mod tests {
                 }
                 let (kept, all) = (shared.bytes(), own.bytes());
                 assert!(kept * 2 < all, "{label}: {kept} bytes of {all} stored");
-                let (mut rows, mut full) = (periodic.inverse_on_demand(width), every_row.inverse_on_demand(width));
+                let (mut rows, mut full) = (
+                    periodic.inverse_on_demand(width, span),
+                    every_row.inverse_on_demand(width, span),
+                );
                 for j in (0..n).rev() {
                     periodic.fill_inverse_rows(&mut rows, j);
                     every_row.fill_inverse_rows(&mut full, j);

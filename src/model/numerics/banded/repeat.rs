@@ -281,7 +281,10 @@ mod tests {
                 periodic.repeats.source_block(140, width).is_none(),
                 "the local change's block"
             );
-            let (mut copied, mut solved) = (periodic.inverse_on_demand(width), every_row.inverse_on_demand(width));
+            let (mut copied, mut solved) = (
+                periodic.inverse_on_demand(width, hb),
+                every_row.inverse_on_demand(width, hb),
+            );
             for j in (0..n).rev() {
                 periodic.fill_inverse_rows(&mut copied, j);
                 every_row.fill_inverse_rows(&mut solved, j);
