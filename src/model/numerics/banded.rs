@@ -1060,7 +1060,14 @@ impl InverseBand {
         }
     }
 
+    /// Z[i][j] for |i - j| <= width + pad: read from the padded row (a zero beyond the band).
+    #[inline(always)]
+    pub fn near(&self, i: usize, j: usize) -> f64 {
+        self.row(i)[j + self.width + self.pad - i]
+    }
+
     /// Column j within the band: (first row index, Z[first..first + len][j]).
+    #[inline(always)]
     pub fn column(&self, j: usize) -> (usize, &[f64]) {
         let first = j.saturating_sub(self.width);
         let last = (j + self.width).min(self.n - 1);

@@ -113,10 +113,10 @@ impl FastStepper {
     /// The stepper for step length nm.h from its track factor (the one a memory check made).
     pub fn with_factor(sys: &System, nm: Newmark, factored: Factored, band: Band) -> Result<Self, SetupError> {
         let Factored { factor, width, .. } = factored;
-        let span = sys.track.layout.element_span();
+        let (span, pad) = (sys.track.layout.element_span(), band_padding(&sys.track));
         let inverse = match band {
-            Band::Whole => factor.inverse_band(width, span),
-            Band::OnDemand => factor.inverse_on_demand(width, span),
+            Band::Whole => factor.inverse_band(width, pad),
+            Band::OnDemand => factor.inverse_on_demand(width, pad),
         };
         // The chunks' warm-up spans twice the inverse's decay width: their carries' error dies out.
         let factor = factor.interleaved(2 * width);
@@ -185,10 +185,10 @@ impl FastStepper {
             .law
             .coupling(&sys.vehicle, &nm, sys.train.vehicles)
             .map_err(|_| SetupError::SingularVehicle)?;
-        let span = sys.track.layout.element_span();
+        let pad = band_padding(&sys.track);
         match band {
-            Band::Whole => self.inverse = factor.inverse_band(width, span),
-            Band::OnDemand => factor.reuse_on_demand(&mut self.inverse, width, span),
+            Band::Whole => self.inverse = factor.inverse_band(width, pad),
+            Band::OnDemand => factor.reuse_on_demand(&mut self.inverse, width, pad),
         }
         // As in new: a step's factor must not depend on whether its stepper was built or renewed.
         (self.nm, self.factor) = (nm, factor.interleaved(2 * width));
@@ -587,7 +587,7 @@ impl Factored {
             }
         })?;
         let width = decay_width(&factor, &sys.track, settings.inverse_tolerance);
-        let bytes = InverseBand::full_size(factor.dim(), width, sys.track.layout.element_span());
+        let bytes = InverseBand::full_size(factor.dim(), width, band_padding(&sys.track));
         Ok(Self { factor, width, bytes })
     }
 
@@ -640,22 +640,27 @@ pub(super) fn flexibility(inverse: &InverseBand, span: usize, l: &Shape, k: &Sha
     f
 }
 
-/// (A⁻¹ N_kᵀ) at element l's DOFs: Σ_b A⁻¹[l.dof(a)][k.dof(b)] N_k[b], summed over b in order,
-/// each a's entries read from one stored row. An entry beyond the band is zero and is skipped:
-/// adding the zero would change no sum (the sums start at +0, so none is ever -0).
+/// (A⁻¹ N_kᵀ) at element l's DOFs: Σ_b A⁻¹[l.dof(a)][k.dof(b)] N_k[b], summed over b in order.
+/// The elements are within the band's width plus one element's span of each other, so every
+/// entry lies within the band's padding of two spans ([`band_padding`]); an entry beyond the
+/// band is a stored zero, whose term leaves the sum as it was (the sums start at +0, so none is
+/// ever -0).
 #[inline(always)]
 fn inverse_times_shape(inverse: &InverseBand, l: &Shape, k: &Shape) -> [f64; 4] {
-    // A loop, not array::from_fn, whose closure is not inlined.
     let mut zn = [0.0; 4];
     for (a, za) in zn.iter_mut().enumerate() {
-        let (first, row) = inverse.column(l.dof(a));
         for b in 0..4 {
-            if let Some(z) = k.dof(b).checked_sub(first).and_then(|j| row.get(j)) {
-                *za += z * k.n[b];
-            }
+            *za += inverse.near(l.dof(a), k.dof(b)) * k.n[b];
         }
     }
     zn
+}
+
+/// Zeros stored beyond the band of A⁻¹ on either side of its rows: two element spans, so that
+/// the flexibility of two elements within the band's width plus a span of each other, and the
+/// columns of one element's DOFs, read stored entries only.
+fn band_padding(track: &Track) -> usize {
+    2 * track.layout.element_span()
 }
 
 /// The columns [`decay_width`] probes: the first and last free DOFs and, in the middle of the
@@ -894,8 +899,8 @@ mod tests {
                     width,
                     scalar_decay_width(&every_row, &sys.track, config.solver.inverse_tolerance)
                 );
-                let span = sys.track.layout.element_span();
-                let (shared, own) = (periodic.inverse_band(width, span), every_row.inverse_band(width, span));
+                let pad = band_padding(&sys.track);
+                let (shared, own) = (periodic.inverse_band(width, pad), every_row.inverse_band(width, pad));
                 for j in 0..n {
                     assert!(
                         same_bits(shared.column(j).1, own.column(j).1),
@@ -905,8 +910,8 @@ mod tests {
                 let (kept, all) = (shared.bytes(), own.bytes());
                 assert!(kept * 2 < all, "{label}: {kept} bytes of {all} stored");
                 let (mut rows, mut full) = (
-                    periodic.inverse_on_demand(width, span),
-                    every_row.inverse_on_demand(width, span),
+                    periodic.inverse_on_demand(width, pad),
+                    every_row.inverse_on_demand(width, pad),
                 );
                 for j in (0..n).rev() {
                     periodic.fill_inverse_rows(&mut rows, j);
