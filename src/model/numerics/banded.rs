@@ -12,6 +12,10 @@ use repeat::Repeats;
 /// Half-bandwidth of the Hermite beam: DOF i couples with DOFs i-3..=i+3.
 pub const HALF_BAND: usize = 3;
 
+/// The half-band of the Timoshenko rail on three layers (its rail nodes between two sleepers'
+/// layer DOFs): the widest the track has, given the kernels of a half-band known at compile time.
+const TIMOSHENKO_THREE_LAYERS: usize = 18;
+
 /// Upper band storage: `upper[i * (half_band + 1) + d] = A[i][i + d]` for d = 0..=half_band.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SymBand {
@@ -310,7 +314,7 @@ fn longest_repeat(interior: &[f64], row_len: usize, period: usize) -> Option<(us
 /// Whether [`PeriodicPair::mul_add`] has a lane kernel for half-band `hb` (any other half-band
 /// takes the general product).
 fn has_lane_kernel(hb: usize) -> bool {
-    matches!(hb, HALF_BAND | 4..=6)
+    matches!(hb, HALF_BAND | 4..=6 | TIMOSHENKO_THREE_LAYERS)
 }
 
 /// The fewest rows of a stored period (short loops would cost more than they save).
@@ -374,6 +378,7 @@ impl PeriodicPair {
             4 => self.mul_add_periodic::<4>(alpha, a, x, b, y, out),
             5 => self.mul_add_periodic::<5>(alpha, a, x, b, y, out),
             6 => self.mul_add_periodic::<6>(alpha, a, x, b, y, out),
+            TIMOSHENKO_THREE_LAYERS => self.mul_add_periodic::<TIMOSHENKO_THREE_LAYERS>(alpha, a, x, b, y, out),
             _ => SymBand::mul_add_pair(alpha, a, x, b, y, out),
         }
     }
@@ -541,6 +546,7 @@ impl BandLdlt {
                 (4, None) => self.solve_carried::<4>(x),
                 (5, _) => self.solve_carried::<5>(x),
                 (6, _) => self.solve_carried::<6>(x),
+                (TIMOSHENKO_THREE_LAYERS, _) => self.solve_carried::<TIMOSHENKO_THREE_LAYERS>(x),
                 _ => self.solve_any(x),
             }
         }
@@ -1108,7 +1114,7 @@ mod tests {
 
     #[test]
     fn register_carried_solves_equal_the_generic_recurrence_bit_for_bit() {
-        for hb in [4, 5, 6] {
+        for hb in [4, 5, 6, TIMOSHENKO_THREE_LAYERS] {
             let n = 40;
             let mut a = SymBand::with_half_band(n, hb);
             for i in 0..n {
@@ -1175,14 +1181,15 @@ mod tests {
         // Bands repeating every p rows but near the ends (and at one row inside, which breaks
         // the run: the longer side is stored), and a pair that does not repeat (all its interior
         // rows stored); stored periods of 18, 16, 21 and 23 rows (lane groups of 4 and the rests
-        // of 2, none, 1, and 2 and 1), and half-band 4's 192 interior rows.
-        for (hb, p) in [(6, 6), (3, 2), (6, 7), (5, 23), (4, 5)] {
+        // of 2, none, 1, and 2 and 1), half-band 4's 192 interior rows, and the Timoshenko rail
+        // on three layers' half-band (18) on a longer track, its local change reaching farther.
+        for (hb, p) in [(6, 6), (3, 2), (6, 7), (5, 23), (4, 5), (TIMOSHENKO_THREE_LAYERS, 10)] {
             periodic_product_is_the_bands(hb, p);
         }
     }
 
     fn periodic_product_is_the_bands(hb: usize, p: usize) {
-        let n = 200;
+        let n = 200.max(14 * hb);
         let band = |seed: f64, local: usize, drift: f64| {
             let mut m = SymBand::with_half_band(n, hb);
             for i in 0..n {
