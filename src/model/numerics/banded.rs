@@ -546,7 +546,7 @@ impl BandLdlt {
                 (4, None) => self.solve_carried::<4>(x),
                 (5, _) => self.solve_carried::<5>(x),
                 (6, _) => self.solve_carried::<6>(x),
-                (TIMOSHENKO_THREE_LAYERS, _) => self.solve_carried::<TIMOSHENKO_THREE_LAYERS>(x),
+                (TIMOSHENKO_THREE_LAYERS, _) => self.solve_wide::<TIMOSHENKO_THREE_LAYERS>(x),
                 _ => self.solve_any(x),
             }
         }
@@ -628,6 +628,47 @@ impl BandLdlt {
             }
             *xi = v;
             after = std::array::from_fn(|k| if k == 0 { v } else { after[k - 1] });
+        }
+    }
+
+    /// The recurrences of [`Self::solve_any`] (the same operations in the same order) for a wide
+    /// half-band H known at compile time: its H carried unknowns would not fit the registers
+    /// (carried, they spill: 162 us a step of the Timoshenko rail on three layers against 140),
+    /// so each row reads them from x, as slices of a length known at compile time (no bounds
+    /// check, the loops unrolled). On half-band 6 the carried recurrence is faster (43 us a step
+    /// of the 8-car window on three layers against 69: here the last term waits on a store).
+    fn solve_wide<const H: usize>(&self, x: &mut [f64]) {
+        let (n, w) = (self.dim(), H + 1);
+        let (l, b, inv) = (&self.lower, &self.below, &self.inv_diag);
+        for i in 1..H {
+            let mut v = x[i];
+            for m in (1..=i).rev() {
+                v -= l[i * w + m] * x[i - m];
+            }
+            x[i] = v;
+        }
+        for i in H..n {
+            let (r, before) = (&l[i * w..(i + 1) * w], &x[i - H..i]);
+            let mut v = x[i];
+            for m in (1..=H).rev() {
+                v -= r[m] * before[H - m];
+            }
+            x[i] = v;
+        }
+        for i in (n - H..n).rev() {
+            let mut v = x[i] * inv[i];
+            for m in (1..n - i).rev() {
+                v -= b[i * w + m] * x[i + m];
+            }
+            x[i] = v;
+        }
+        for i in (0..n - H).rev() {
+            let (r, after) = (&b[i * w..(i + 1) * w], &x[i + 1..=i + H]);
+            let mut v = x[i] * inv[i];
+            for m in (1..=H).rev() {
+                v -= r[m] * after[m - 1];
+            }
+            x[i] = v;
         }
     }
 
