@@ -537,7 +537,7 @@ impl BandLdlt {
             match (self.half_band, &self.chunks) {
                 (HALF_BAND, Some(chunks)) => self.solve_chunked::<HALF_BAND>(chunks, x),
                 (4, Some(chunks)) => self.solve_chunked::<4>(chunks, x),
-                (HALF_BAND, None) => self.solve_beam(x),
+                (HALF_BAND, None) => self.solve_carried::<HALF_BAND>(x),
                 (4, None) => self.solve_carried::<4>(x),
                 (5, _) => self.solve_carried::<5>(x),
                 (6, _) => self.solve_carried::<6>(x),
@@ -546,52 +546,19 @@ impl BandLdlt {
         }
     }
 
-    /// The Hermite beam's half-band: the recurrences carry the last three unknowns in registers
-    /// and subtract the latest one last, so that each row waits on one multiply-subtract of the
-    /// previous row rather than on a store and reload.
-    fn solve_beam(&self, x: &mut [f64]) {
-        const W: usize = HALF_BAND + 1;
-        let n = self.dim();
-        let (l, b, inv) = (&self.lower, &self.below, &self.inv_diag);
-        x[1] -= l[W + 1] * x[0];
-        x[2] -= l[2 * W + 2] * x[0] + l[2 * W + 1] * x[1];
-        let (mut x3, mut x2, mut x1) = (x[0], x[1], x[2]);
-        for (xi, r) in x[HALF_BAND..].iter_mut().zip(l[HALF_BAND * W..].chunks_exact(W)) {
-            let v = (*xi - r[3] * x3 - r[2] * x2) - r[1] * x1;
-            *xi = v;
-            (x3, x2, x1) = (x2, x1, v);
-        }
-        let last = n - 1;
-        x[last] *= inv[last];
-        x[last - 1] = x[last - 1] * inv[last - 1] - b[(last - 1) * W + 1] * x[last];
-        x[last - 2] =
-            x[last - 2] * inv[last - 2] - b[(last - 2) * W + 2] * x[last] - b[(last - 2) * W + 1] * x[last - 1];
-        let (mut y3, mut y2, mut y1) = (x[last], x[last - 1], x[last - 2]);
-        let rows = x[..n - HALF_BAND]
-            .iter_mut()
-            .zip(b[..(n - HALF_BAND) * W].chunks_exact(W))
-            .zip(&inv[..n - HALF_BAND]);
-        for ((xi, r), d) in rows.rev() {
-            let v = (*xi * d - r[3] * y3 - r[2] * y2) - r[1] * y1;
-            *xi = v;
-            (y3, y2, y1) = (y2, y1, v);
-        }
-    }
-
-    /// The recurrences of [`Self::solve_any`] (the same operations in the same order) for a
-    /// half-band H known at compile time, the discrete supports' 4 to 6: as in
-    /// [`Self::solve_beam`], the last H unknowns ride in registers, so that a row waits on the
-    /// previous row's multiply-subtract rather than on its store and reload.
+    /// The recurrences of [`Self::solve_any`] (the same operations in the same order, but for the
+    /// beam's third row: [`Self::forward_head`]) for a half-band H known at compile time, the
+    /// beam's 3 and the discrete supports' 4 to 6: the last H unknowns ride in registers and the
+    /// latest is subtracted last, so that a row waits on one multiply-subtract of the previous
+    /// row rather than on its store and reload. Written for any H, the beam's rows compile to
+    /// scalar operations, each row waiting on one multiply and one subtraction; the beam's own
+    /// loop, written with three named carries, was compiled with its two farther products paired
+    /// in one register, whose shuffles lengthened that wait (on the paper's section the solve
+    /// took about 1.5 us of a step, this one about 0.9 us).
     fn solve_carried<const H: usize>(&self, x: &mut [f64]) {
         let (n, w) = (self.dim(), H + 1);
         let (l, b, inv) = (&self.lower, &self.below, &self.inv_diag);
-        for i in 1..H {
-            let mut v = x[i];
-            for m in (1..=i).rev() {
-                v -= l[i * w + m] * x[i - m];
-            }
-            x[i] = v;
-        }
+        self.forward_head::<H>(x);
         // before[H - m] = x[i - m].
         let mut before: [f64; H] = x[..H].try_into().expect("H unknowns");
         for (xi, r) in x[H..].iter_mut().zip(l[H * w..].chunks_exact(w)) {
@@ -622,6 +589,26 @@ impl BandLdlt {
             }
             *xi = v;
             after = std::array::from_fn(|k| if k == 0 { v } else { after[k - 1] });
+        }
+    }
+
+    /// The forward pass's first H rows, as the one chain computes them.
+    #[inline(always)]
+    fn forward_head<const H: usize>(&self, x: &mut [f64]) {
+        let (l, w) = (&self.lower, H + 1);
+        if H == HALF_BAND {
+            // The beam's third row subtracts the sum of its two terms (as the solve of the
+            // published numbers did).
+            x[1] -= l[w + 1] * x[0];
+            x[2] -= l[2 * w + 2] * x[0] + l[2 * w + 1] * x[1];
+            return;
+        }
+        for i in 1..H {
+            let mut v = x[i];
+            for m in (1..=i).rev() {
+                v -= l[i * w + m] * x[i - m];
+            }
+            x[i] = v;
         }
     }
 
@@ -682,7 +669,7 @@ impl BandLdlt {
             let r = &l[i * w..(i + 1) * w];
             let mut v = x[i];
             if hb == HALF_BAND && i == 2 {
-                // solve_beam's third row subtracts the sum of its two terms.
+                // The beam's third row subtracts the sum of its two terms (forward_head).
                 for (vc, (x0, x1)) in v.iter_mut().zip(x[0].iter().zip(&x[1])) {
                     *vc -= r[2] * x0 + r[1] * x1;
                 }
@@ -1000,9 +987,13 @@ mod tests {
         }
     }
 
+    /// The register-carried one chain against the generic recurrence (half-bands 4 to 6) and, on
+    /// the beam's half-band, against the generic recurrence with the third row summed as the
+    /// published numbers' solve summed it (the beam's own loop, which this one chain replaced),
+    /// for right-hand sides where the order of a sum shows in its rounding.
     #[test]
     fn register_carried_solves_equal_the_generic_recurrence_bit_for_bit() {
-        for hb in [4, 5, 6] {
+        for hb in [HALF_BAND, 4, 5, 6] {
             let n = 40;
             let mut a = SymBand::with_half_band(n, hb);
             for i in 0..n {
@@ -1012,16 +1003,43 @@ mod tests {
                 }
             }
             let f = BandLdlt::factor(&a).unwrap();
-            let x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.7).sin()).collect();
-            let mut b = vec![0.0; n];
-            a.mul_add(1.0, &x, &mut b);
-            let mut generic = b.clone();
-            f.solve_any(&mut generic);
-            f.solve_in_place(&mut b);
-            assert_eq!(b, generic, "half-band {hb}");
-            for (xi, bi) in x.iter().zip(&b) {
-                assert!((xi - bi).abs() < 1e-13, "half-band {hb}: {xi} vs {bi}");
+            for seed in 0..8 {
+                let x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.7 + seed as f64).sin()).collect();
+                let mut b = vec![0.0; n];
+                a.mul_add(1.0, &x, &mut b);
+                let mut generic = b.clone();
+                if hb == HALF_BAND {
+                    beam_chain(&f, &mut generic);
+                } else {
+                    f.solve_any(&mut generic);
+                }
+                f.solve_in_place(&mut b);
+                assert_eq!(b, generic, "half-band {hb}, seed {seed}");
+                for (xi, bi) in x.iter().zip(&b) {
+                    assert!((xi - bi).abs() < 1e-13, "half-band {hb}: {xi} vs {bi}");
+                }
             }
+        }
+    }
+
+    /// The beam's solve as the published numbers' solve did it: the generic recurrences, but the
+    /// third row subtracts the sum of its two terms.
+    fn beam_chain(f: &BandLdlt, x: &mut [f64]) {
+        const W: usize = HALF_BAND + 1;
+        let (n, l) = (x.len(), &f.lower);
+        x[1] -= l[W + 1] * x[0];
+        x[2] -= l[2 * W + 2] * x[0] + l[2 * W + 1] * x[1];
+        for i in HALF_BAND..n {
+            let r = &l[i * W..(i + 1) * W];
+            x[i] = ((x[i] - r[3] * x[i - 3]) - r[2] * x[i - 2]) - r[1] * x[i - 1];
+        }
+        for i in (0..n).rev() {
+            let r = &f.below[i * W..(i + 1) * W];
+            let mut v = x[i] * f.inv_diag[i];
+            for m in (1..=HALF_BAND.min(n - 1 - i)).rev() {
+                v -= r[m] * x[i + m];
+            }
+            x[i] = v;
         }
     }
 

@@ -180,7 +180,7 @@ fn set_first_lane<const H: usize>(carry: &mut Carry<H>, values: [f64; H]) {
 }
 
 impl BandLdlt {
-    /// [`Self::solve_beam`] and [`Self::solve_carried`] (half-band 4) by interleaved chunks: the
+    /// [`Self::solve_carried`] (half-bands 3 and 4) by interleaved chunks: the
     /// same results to a rounding of the peak.
     pub(super) fn solve_chunked<const H: usize>(&self, chunks: &Chunks, x: &mut [f64]) {
         self.forward_chunked::<H>(chunks, x);
@@ -217,24 +217,6 @@ impl BandLdlt {
             }
             x[i] = v;
             before = std::array::from_fn(|j| if j + 1 < H { before[j + 1] } else { v });
-        }
-    }
-
-    /// The forward pass's first H rows, as the one chain computes them.
-    fn forward_head<const H: usize>(&self, x: &mut [f64]) {
-        let (l, w) = (&self.lower, H + 1);
-        if H == HALF_BAND {
-            // As solve_beam: the third row subtracts the sum of its two terms.
-            x[1] -= l[w + 1] * x[0];
-            x[2] -= l[2 * w + 2] * x[0] + l[2 * w + 1] * x[1];
-            return;
-        }
-        for i in 1..H {
-            let mut v = x[i];
-            for m in (1..=i).rev() {
-                v -= l[i * w + m] * x[i - m];
-            }
-            x[i] = v;
         }
     }
 
