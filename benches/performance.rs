@@ -329,9 +329,9 @@ fn memory_rows() {
 /// section's step of the same size does, and the default train's speed against real time.
 fn window_rows() {
     let one = endless(1, 100.0);
-    let (near, far) = (
-        wall_per_simulated_second_over(&one, 1e3),
-        wall_per_simulated_second_over(&one, 1e4),
+    let (near, far) = alternated_minima(
+        || wall_per_simulated_second_over(&one, 1e3),
+        || wall_per_simulated_second_over(&one, 1e4),
     );
     println!(
         "| endless track: wall time per simulated second, 10 km vs 1 km of travel (1 vehicle, 100 m/s) | {:.3}x ({:.3} s vs {:.3} s) |",
