@@ -493,12 +493,15 @@ fn random_profile_costs(cfg: &RailConfig) -> (f64, f64) {
 
 /// The one-way and nonlinear laws' step against the two-way law's; returns the two-way step.
 fn contact_rows() -> f64 {
-    let fast = time_per_step(&paper(ContactModel::TwoWayHertz, SolverKind::Fast), 3.0, 20_000);
+    let step = |contact| time_per_step(&paper(contact, SolverKind::Fast), 3.0, 20_000);
+    let mut fastest = f64::INFINITY;
     for contact in [ContactModel::OneWayHertz, ContactModel::NonlinearHertz] {
-        let t = time_per_step(&paper(contact, SolverKind::Fast), 3.0, 20_000);
+        // Each law against two-way Hertz in alternation, so that a burst of load moves both.
+        let (fast, t) = alternated_minima(|| step(ContactModel::TwoWayHertz), || step(contact));
+        fastest = fastest.min(fast);
         println!("| {} vs two-way Hertz step, paper scenario (no lift-off: one iteration; nonlinear: Newton + chord) | {:.2}x ({:.2} us vs {:.2} us) |", contact.name(), t / fast, t * 1e6, fast * 1e6);
     }
-    fast
+    fastest
 }
 
 /// Least-squares slope of log(time) against log(size).
