@@ -575,13 +575,7 @@ impl BandLdlt {
             *xi = v;
             before = std::array::from_fn(|k| if k + 1 < H { before[k + 1] } else { v });
         }
-        for i in (n - H..n).rev() {
-            let mut v = x[i] * inv[i];
-            for m in (1..n - i).rev() {
-                v -= b[i * w + m] * x[i + m];
-            }
-            x[i] = v;
-        }
+        self.backward_head::<H>(x);
         // after[m - 1] = x[i + m].
         let mut after: [f64; H] = x[n - H..].try_into().expect("H unknowns");
         let rows = x[..n - H]
@@ -616,18 +610,26 @@ impl BandLdlt {
             }
             x[i] = v;
         }
-        for i in (n - H..n).rev() {
-            let mut v = x[i] * inv[i];
-            for m in (1..n - i).rev() {
-                v -= b[i * w + m] * x[i + m];
-            }
-            x[i] = v;
-        }
+        self.backward_head::<H>(x);
         for i in (0..n - H).rev() {
             let (r, after) = (&b[i * w..(i + 1) * w], &x[i + 1..=i + H]);
             let mut v = x[i] * inv[i];
             for m in (1..=H).rev() {
                 v -= r[m] * after[m - 1];
+            }
+            x[i] = v;
+        }
+    }
+
+    /// The backward pass's last H rows, as the one chain computes them.
+    #[inline(always)]
+    fn backward_head<const H: usize>(&self, x: &mut [f64]) {
+        let (n, w) = (self.dim(), H + 1);
+        let (b, inv) = (&self.below, &self.inv_diag);
+        for i in (n - H..n).rev() {
+            let mut v = x[i] * inv[i];
+            for m in (1..n - i).rev() {
+                v -= b[i * w + m] * x[i + m];
             }
             x[i] = v;
         }

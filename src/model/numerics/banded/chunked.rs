@@ -224,13 +224,7 @@ impl BandLdlt {
         let (n, w) = (self.dim(), H + 1);
         let (b, inv) = (&self.below, &self.inv_diag);
         let (warm, rows, end) = (chunks.warm, chunks.rows, chunks.end(n, H));
-        for i in (n - H..n).rev() {
-            let mut v = x[i] * inv[i];
-            for m in (1..n - i).rev() {
-                v -= b[i * w + m] * x[i + m];
-            }
-            x[i] = v;
-        }
+        self.backward_head::<H>(x);
         let head: [f64; H] = std::array::from_fn(|j| x[n - 1 - j]);
         let mut carry = carry_of(head);
         let entries = chunks
