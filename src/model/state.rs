@@ -6,6 +6,7 @@
 use super::contact::ContactSet;
 use super::inputs::{self, Inputs};
 use super::limits::{MAX_TRAIN_ACCELERATION, MAX_VEHICLES};
+use super::numerics::avx::avx_twin;
 use super::numerics::newmark::Newmark;
 use super::system::System;
 use super::track::window::Window;
@@ -266,10 +267,16 @@ impl State {
             .map_or(Ok(()), |out| Err(Unsettled::Beyond(out)))
     }
 
-    /// The track's end of an internal step of nm.h from its predictors (q*, q̇*) and increment d:
-    /// the Newmark corrector, flushed and screened as [`Self::settle`] would flush and screen it,
-    /// in the one pass that writes it (the track's vectors are read once per step, not twice).
-    pub fn correct_track(&mut self, sys: &System, nm: &Newmark, [q_pred, v_pred, d]: [&[f64]; 3]) -> TrackScreen {
+    avx_twin! {
+        /// The track's end of an internal step of nm.h from its predictors (q*, q̇*) and increment d:
+        /// the Newmark corrector, flushed and screened as [`Self::settle`] would flush and screen it,
+        /// in the one pass that writes it (the track's vectors are read once per step, not twice).
+        pub fn correct_track / correct_track_avx => correct_track_any
+            ([&mut] self, sys: &System, nm: &Newmark, predicted: [&[f64]; 3]) -> TrackScreen
+    }
+
+    #[inline(always)]
+    fn correct_track_any(&mut self, sys: &System, nm: &Newmark, [q_pred, v_pred, d]: [&[f64]; 3]) -> TrackScreen {
         let (tiny, bound) = (sys.config.solver.flush_below, &sys.dof_bounds.track[..]);
         let end = |x_pred, v_pred, d| {
             let (w, v, a) = nm.correct(x_pred, v_pred, d);
@@ -548,6 +555,7 @@ fn sum_is_finite(v: &[f64]) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::numerics::avx::twins;
 
     /// The copy is exact whichever way it runs: destinations 0 to 40 bytes past the source modulo
     /// 4 KiB (8 to 24: copied from the end), lengths around the four-entry blocks.
@@ -731,23 +739,34 @@ mod tests {
             let mut from = ends();
             perturb(&mut from);
             let [q_pred, v_pred, d] = &from;
-            let (mut fused, mut apart) = (start.clone(), start.clone());
-            let track = fused.correct_track(&sys, &nm, [q_pred, v_pred, d]);
-            let verdict = fused.settle(&sys, h, track);
+            let mut apart = start.clone();
             nm.correct_all(q_pred, v_pred, d, &mut apart.q, &mut apart.qd, &mut apart.qdd);
-            assert_eq!(verdict, apart.settle(&sys, h, TrackScreen::Pending), "{name}");
-            let bits = |s: &State| [&s.q, &s.qd, &s.qdd].map(|v| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>());
-            assert_eq!(bits(&fused), bits(&apart), "{name}");
-            if *name == "tiny, flushed" {
-                for i in [5, n - 1] {
-                    assert_eq!([fused.q[i], fused.qd[i], fused.qdd[i]], [0.0; 3], "DOF {i} flushed");
+            let want = apart.settle(&sys, h, TrackScreen::Pending);
+            let predicted = [&q_pred[..], v_pred, d];
+            let corrected = |kernel: &dyn Fn(&mut State) -> TrackScreen| {
+                let mut fused = start.clone();
+                let track = kernel(&mut fused);
+                let verdict = fused.settle(&sys, h, track);
+                (fused, verdict)
+            };
+            for (twin, (fused, verdict)) in twins!(
+                corrected(&|s| s.correct_track_any(&sys, &nm, predicted)),
+                corrected(&|s| s.correct_track_avx(&sys, &nm, predicted))
+            ) {
+                assert_eq!(verdict, want, "{name}, {twin}");
+                let bits = |s: &State| [&s.q, &s.qd, &s.qdd].map(|v| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>());
+                assert_eq!(bits(&fused), bits(&apart), "{name}, {twin}");
+                if *name == "tiny, flushed" {
+                    for i in [5, n - 1] {
+                        assert_eq!([fused.q[i], fused.qd[i], fused.qdd[i]], [0.0; 3], "DOF {i} flushed");
+                    }
                 }
+                assert_eq!(
+                    verdict.is_ok(),
+                    matches!(*name, "within" | "tiny, flushed"),
+                    "{name}: {verdict:?}"
+                );
             }
-            assert_eq!(
-                verdict.is_ok(),
-                matches!(*name, "within" | "tiny, flushed"),
-                "{name}: {verdict:?}"
-            );
         }
     }
 

@@ -4,6 +4,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::avx::avx_twin;
+
 mod chunked;
 mod repeat;
 use chunked::Chunks;
@@ -371,8 +373,14 @@ impl PeriodicPair {
         }
     }
 
-    /// out += alpha (A x + B y), as [`SymBand::mul_add_pair`].
-    pub fn mul_add(&self, alpha: f64, a: &SymBand, x: &[f64], b: &SymBand, y: &[f64], out: &mut [f64]) {
+    avx_twin! {
+        /// out += alpha (A x + B y), as [`SymBand::mul_add_pair`].
+        pub fn mul_add / mul_add_avx => mul_add_any
+            ([&] self, alpha: f64, a: &SymBand, x: &[f64], b: &SymBand, y: &[f64], out: &mut [f64])
+    }
+
+    #[inline(always)]
+    fn mul_add_any(&self, alpha: f64, a: &SymBand, x: &[f64], b: &SymBand, y: &[f64], out: &mut [f64]) {
         match self.half_band {
             HALF_BAND => self.mul_add_periodic::<HALF_BAND>(alpha, a, x, b, y, out),
             4 => self.mul_add_periodic::<4>(alpha, a, x, b, y, out),
@@ -383,6 +391,7 @@ impl PeriodicPair {
         }
     }
 
+    #[inline(always)]
     fn mul_add_periodic<const H: usize>(
         &self,
         alpha: f64,
@@ -1063,12 +1072,18 @@ impl InverseBand {
         }
     }
 
-    /// z += Σ_b c_b Z[.][j_b] for four columns j_0 <= j_1 <= j_2 <= j_3 (an element's DOFs, no
-    /// more than the padding apart), in one pass over the rows any of them reaches: each row's
-    /// terms added in the order b = 0..4 as four column passes would. Where a column does not
-    /// reach, its stored zero adds a zero, which leaves the sum as it was (but for the sign of a
-    /// zero sum).
-    pub fn add_columns(&self, columns: [usize; 4], c: [f64; 4], z: &mut [f64]) {
+    avx_twin! {
+            /// z += Σ_b c_b Z[.][j_b] for four columns j_0 <= j_1 <= j_2 <= j_3 (an element's DOFs, no
+        /// more than the padding apart), in one pass over the rows any of them reaches: each row's
+        /// terms added in the order b = 0..4 as four column passes would. Where a column does not
+        /// reach, its stored zero adds a zero, which leaves the sum as it was (but for the sign of a
+        /// zero sum).
+        pub fn add_columns / add_columns_avx => add_columns_any
+            ([&] self, columns: [usize; 4], c: [f64; 4], z: &mut [f64])
+    }
+
+    #[inline(always)]
+    fn add_columns_any(&self, columns: [usize; 4], c: [f64; 4], z: &mut [f64]) {
         assert!(
             columns[3] - columns[0] <= self.pad,
             "columns {columns:?} farther apart than the band's padding {}",
@@ -1110,6 +1125,7 @@ impl InverseBand {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::numerics::avx::twins;
 
     fn sample(n: usize) -> SymBand {
         let mut a = SymBand::zeros(n);
@@ -1226,9 +1242,17 @@ mod tests {
                     *zi += cb * zij;
                 }
             }
-            let mut fused = start;
-            z.add_columns(columns, c, &mut fused);
-            assert_eq!(fused, by_columns, "columns {columns:?}");
+            let fused = |kernel: &dyn Fn(&mut [f64])| {
+                let mut fused = start.clone();
+                kernel(&mut fused);
+                fused
+            };
+            for (twin, fused) in twins!(
+                fused(&|out| z.add_columns_any(columns, c, out)),
+                fused(&|out| z.add_columns_avx(columns, c, out))
+            ) {
+                assert!(same_bits(&fused, &by_columns), "columns {columns:?}, {twin}");
+            }
         }
     }
 
@@ -1282,11 +1306,19 @@ mod tests {
                     pair.stop
                 );
             }
-            let (mut want, mut got) = (vec![0.5; n], vec![0.5; n]);
+            let mut want = vec![0.5; n];
             SymBand::mul_add_pair(-1.0, &a, &x, &b, &y, &mut want);
-            pair.mul_add(-1.0, &a, &x, &b, &y, &mut got);
-            let bits = |v: &[f64]| v.iter().map(|z| z.to_bits()).collect::<Vec<_>>();
-            assert_eq!(bits(&got), bits(&want), "half-band {hb}, period {p}");
+            let product = |kernel: &dyn Fn(&mut [f64])| {
+                let mut got = vec![0.5; n];
+                kernel(&mut got);
+                got
+            };
+            for (twin, got) in twins!(
+                product(&|out| pair.mul_add_any(-1.0, &a, &x, &b, &y, out)),
+                product(&|out| pair.mul_add_avx(-1.0, &a, &x, &b, &y, out))
+            ) {
+                assert!(same_bits(&got, &want), "half-band {hb}, period {p}, {twin}");
+            }
         }
     }
 

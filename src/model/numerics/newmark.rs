@@ -8,6 +8,8 @@
 //! Solving for the increment (not for x₁) keeps ẍ₁ free of the cancellation a0 (x₁ - x*),
 //! which would cost about a0 h² / eps of relative accuracy in the accelerations.
 
+use super::avx::avx_twin;
+
 pub const BETA: f64 = 0.25;
 pub const GAMMA: f64 = 0.5;
 
@@ -35,8 +37,14 @@ impl Newmark {
         (x + h * xd + (0.5 - BETA) * h * h * xdd, xd + (1.0 - GAMMA) * h * xdd)
     }
 
-    /// Predictors of a whole state.
-    pub fn predict_all(&self, x: &[f64], xd: &[f64], xdd: &[f64], x_pred: &mut [f64], v_pred: &mut [f64]) {
+    avx_twin! {
+        /// Predictors of a whole state.
+        pub fn predict_all / predict_all_avx => predict_all_any
+            ([&] self, x: &[f64], xd: &[f64], xdd: &[f64], x_pred: &mut [f64], v_pred: &mut [f64])
+    }
+
+    #[inline(always)]
+    fn predict_all_any(&self, x: &[f64], xd: &[f64], xdd: &[f64], x_pred: &mut [f64], v_pred: &mut [f64]) {
         // Zipped, not indexed: no bounds check per entry, so the loop vectorizes.
         let from = x.iter().zip(xd).zip(xdd);
         for (((x, xd), xdd), (xp, vp)) in from.zip(x_pred.iter_mut().zip(v_pred)) {
@@ -70,6 +78,32 @@ impl Newmark {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::numerics::avx::twins;
+
+    /// The whole-vector predictors, both twins, give each entry's own predictors bit for bit
+    /// (lengths around the vector width, values from subnormal to large, both signs).
+    #[test]
+    fn whole_vector_predictors_are_each_entrys_own() {
+        let nm = Newmark::new(0.37e-4);
+        for n in [0, 1, 3, 4, 5, 8, 1023] {
+            let value = |i: usize, s: f64| (s * i as f64).sin() * 10f64.powi((i % 40) as i32 * 16 - 320);
+            let vector = |s: f64| (0..n).map(|i| value(i, s)).collect::<Vec<_>>();
+            let (x, xd, xdd) = (vector(0.37), vector(1.3), vector(2.1));
+            let want: Vec<(f64, f64)> = (0..n).map(|i| nm.predict(x[i], xd[i], xdd[i])).collect();
+            let predicted = |kernel: &dyn Fn(&mut [f64], &mut [f64])| {
+                let (mut xp, mut vp) = (vec![0.0; n], vec![0.0; n]);
+                kernel(&mut xp, &mut vp);
+                xp.into_iter().zip(vp).collect::<Vec<_>>()
+            };
+            for (twin, got) in twins!(
+                predicted(&|xp, vp| nm.predict_all_any(&x, &xd, &xdd, xp, vp)),
+                predicted(&|xp, vp| nm.predict_all_avx(&x, &xd, &xdd, xp, vp))
+            ) {
+                let bits = |v: &[(f64, f64)]| v.iter().map(|(a, b)| (a.to_bits(), b.to_bits())).collect::<Vec<_>>();
+                assert_eq!(bits(&got), bits(&want), "{n} entries, {twin}");
+            }
+        }
+    }
 
     #[test]
     fn constant_acceleration_is_integrated_exactly() {
