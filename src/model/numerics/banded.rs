@@ -519,9 +519,9 @@ impl BandLdlt {
     }
 
     /// The same factor, solving by interleaved chunks that start `warm` rows early (at least the
-    /// width over which the inverse decays below a rounding; see `chunked`), on the beam's
-    /// half-band and the two-layer support's (3 and 4) where the rows are many enough. Others
-    /// keep the one chain.
+    /// width over which the inverse decays below a rounding; see `chunked`), on half-bands 3 to 6
+    /// (the beam's, the two- and three-layer supports') where the rows are many enough. Others
+    /// (the Timoshenko rail on three layers) keep the one chain.
     pub fn interleaved(mut self, warm: usize) -> Self {
         self.chunks = Chunks::new(&self, warm);
         self
@@ -553,8 +553,10 @@ impl BandLdlt {
                 (4, Some(chunks)) => self.solve_chunked::<4>(chunks, x),
                 (HALF_BAND, None) => self.solve_carried::<HALF_BAND>(x),
                 (4, None) => self.solve_carried::<4>(x),
-                (5, _) => self.solve_carried::<5>(x),
-                (6, _) => self.solve_carried::<6>(x),
+                (5, Some(chunks)) => self.solve_chunked::<5>(chunks, x),
+                (6, Some(chunks)) => self.solve_chunked::<6>(chunks, x),
+                (5, None) => self.solve_carried::<5>(x),
+                (6, None) => self.solve_carried::<6>(x),
                 (TIMOSHENKO_THREE_LAYERS, _) => self.solve_wide::<TIMOSHENKO_THREE_LAYERS>(x),
                 _ => self.solve_any(x),
             }

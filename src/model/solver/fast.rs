@@ -726,12 +726,12 @@ mod tests {
         c
     }
 
-    /// The stepper's track solve (interleaved chunks on half-bands 3 and 4, each started from a
-    /// wrong carry twice the inverse's decay width early, four chunks side by side in two SSE2
+    /// The stepper's track solve (interleaved chunks on half-bands 3 to 6, each started from a
+    /// wrong carry twice the inverse's decay width early, four chunks side by side in vector
     /// registers) against the one chain of a fresh factor, for right-hand sides that fill the
     /// track, sit on a chunk boundary, or are one nonzero entry: the 8-car window on the
-    /// continuous and two-layer supports (chunked) and on three layers, and the paper's section
-    /// (one chain), at dt and a shorter step. They agree to a rounding of the peak (the chunk
+    /// continuous, two-layer and three-layer supports (chunked), and the paper's section (one
+    /// chain), at dt and a shorter step. They agree to a rounding of the peak (the chunk
     /// starts' carries have decayed to 1e-34 of it; where the one chain carries a tail below a
     /// rounding of the peak into a chunk, the chunk may round it differently); a chunk started
     /// without its warm-up misses its carry by the whole response.
@@ -761,7 +761,12 @@ mod tests {
             (
                 eight_cars_in_the_window(Support::ThreeLayer, Rail::EulerBernoulli),
                 1e-4,
-                false,
+                true,
+            ),
+            (
+                eight_cars_in_the_window(Support::ThreeLayer, Rail::EulerBernoulli),
+                2.5e-5,
+                true,
             ),
             (Config::default(), 1e-4, false),
         ];
