@@ -730,8 +730,8 @@ mod tests {
     /// wrong carry twice the inverse's decay width early, four chunks side by side in vector
     /// registers) against the one chain of a fresh factor, for right-hand sides that fill the
     /// track, sit on a chunk boundary, or are one nonzero entry: the 8-car window on the
-    /// continuous, two-layer and three-layer supports (chunked), and the paper's section (one
-    /// chain), at dt and a shorter step. They agree to a rounding of the peak (the chunk
+    /// continuous, two-layer and three-layer supports and the paper's section, at dt and a
+    /// shorter step, all chunked. They agree to a rounding of the peak (the chunk
     /// starts' carries have decayed to 1e-34 of it; where the one chain carries a tail below a
     /// rounding of the peak into a chunk, the chunk may round it differently); a chunk started
     /// without its warm-up misses its carry by the whole response.
@@ -768,7 +768,8 @@ mod tests {
                 2.5e-5,
                 true,
             ),
-            (Config::default(), 1e-4, false),
+            (Config::default(), 1e-4, true),
+            (Config::default(), 0.37e-4, true),
         ];
         for (config, h, chunked) in cases {
             let sys = System::new(&config).unwrap();

@@ -54,12 +54,13 @@ pub(super) struct Chunks {
 }
 
 impl Chunks {
-    /// The chunks of a factor of half-band 3 to 6, if each holds at least twice the warm-up
-    /// (a shorter chunk would spend more on its warm-up than the interleaving saves).
+    /// The chunks of a factor of half-band 3 to 6, if each holds at least its warm-up: the four
+    /// chunks then take at most twice a chunk's rows in steps, half the one chain's (the paper's
+    /// 200-element section: 99 rows a chunk; a window: hundreds).
     pub(super) fn new(factor: &BandLdlt, warm: usize) -> Option<Self> {
         let (n, hb) = (factor.dim(), factor.half_band);
         let rows = n.saturating_sub(hb) / LANES;
-        if !(HALF_BAND..=MAX_HALF_BAND).contains(&hb) || warm == 0 || rows < 2 * warm {
+        if !(HALF_BAND..=MAX_HALF_BAND).contains(&hb) || warm == 0 || rows < warm {
             return None;
         }
         let (steps, w) = (warm + rows, hb + 1);
