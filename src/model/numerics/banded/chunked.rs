@@ -179,9 +179,9 @@ macro_rules! unrolled {
     }};
 }
 
-/// The four chunks in one AVX register, for the solve's AVX twin. Its methods are inlined into
-/// that twin only, which is compiled with AVX and called where the CPU has it: that is what makes
-/// the intrinsics sound to call.
+/// The four chunks in one AVX register, for the solve's AVX twin. Its methods (and the helpers
+/// that take lanes, all `#[inline(always)]`) are inlined into that twin only, which is compiled
+/// with AVX and called where the CPU has it: that is what makes the intrinsics sound to call.
 #[cfg(target_arch = "x86_64")]
 #[derive(Clone, Copy)]
 struct Quad(std::arch::x86_64::__m256d);
@@ -296,16 +296,19 @@ impl Pair {
 }
 
 /// The last chunk's carry as the one chain's.
+#[inline(always)]
 fn last_lane<V: Lanes, const H: usize>(carry: &Carry<V, H>) -> [f64; H] {
     std::array::from_fn(|j| carry[j].lanes()[LANES - 1])
 }
 
 /// The same carry for every chunk.
+#[inline(always)]
 fn carry_of<V: Lanes, const H: usize>(values: [f64; H]) -> Carry<V, H> {
     values.map(|v| V::new([v; LANES]))
 }
 
 /// Chunk 0's carry set to `values` (the others' kept).
+#[inline(always)]
 fn set_first_lane<V: Lanes, const H: usize>(carry: &mut Carry<V, H>, values: [f64; H]) {
     for (c, v) in carry.iter_mut().zip(values) {
         let mut lanes = c.lanes();
