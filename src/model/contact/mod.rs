@@ -307,9 +307,12 @@ impl InSeries {
     }
 
     /// [`Self::compression`] of a wheel in contact through a flexibility f > 0; kept out of line so
-    /// that the Euler-Bernoulli rail's path (f = 0) stays the law's own call.
+    /// that the Euler-Bernoulli rail's path (f = 0) stays the law's own call. By reference: with
+    /// `self` by value its callers copied the series law through the stack, a 16-byte load over
+    /// two 8-byte stores, which the store cannot forward (in every wheel's relinearisation: the
+    /// paper's nonlinear step 14.0-14.5 -> 12.3-13.2 us).
     #[inline(never)]
-    fn compression_through_flexibility(self, delta: f64, q: f64) -> f64 {
+    fn compression_through_flexibility(&self, delta: f64, q: f64) -> f64 {
         let f = self.flexibility;
         match self.law {
             ContactLaw::TwoWayHertz { kh } | ContactLaw::OneWayHertz { kh } => (delta - f * q) / (1.0 + kh * f),
@@ -376,10 +379,10 @@ impl InSeries {
         self.spring_through_flexibility(delta, q)
     }
 
-    /// [`Self::spring`] through a flexibility f > 0 (out of line, as
+    /// [`Self::spring`] through a flexibility f > 0 (out of line and by reference, as
     /// [`Self::compression_through_flexibility`]).
     #[inline(never)]
-    fn spring_through_flexibility(self, delta: f64, q: f64) -> Spring {
+    fn spring_through_flexibility(&self, delta: f64, q: f64) -> Spring {
         let f = self.flexibility;
         let own = self.compression(delta, q);
         let tangent = self.law.spring(own, q).stiffness;
