@@ -29,7 +29,7 @@
 //! alone 7-8 us against 10; the beam's 1.9 against 3.0), and half-bands 5 and 6 take chunks too.
 //! Two SSE2 registers at half-band 6 spill (a CPU without AVX runs the same chunks, slower).
 
-use super::{BandLdlt, HALF_BAND};
+use super::{same_bits, BandLdlt, HALF_BAND};
 
 /// Chains run side by side: four cover a multiply and a subtraction's latency per row.
 const LANES: usize = 4;
@@ -44,13 +44,49 @@ pub(super) struct Chunks {
     /// Rows per chunk (the last chunk takes the rest).
     rows: usize,
     /// The forward pass: at step s (0..warm + rows) chunk k reads row start(k) - warm + s, its
-    /// entries L[i][i - m] at `[s][m - 1][k]` (zero in chunk 0's warm-up: it has no rows before it).
-    forward: Vec<f64>,
+    /// entries L[i][i - m] at `[m - 1][k]` of step s (zero in chunk 0's warm-up: it has no rows
+    /// before it).
+    forward: Steps,
     /// The backward pass: at step s chunk k reads row end(k) + warm - 1 - s, its entries
-    /// L[i + m][i] at `[s][m - 1][k]` (zero in chunk 0's warm-up).
-    backward: Vec<f64>,
-    /// The backward rows' 1 / D[i] at `[s][k]`.
-    inv_diag: Vec<f64>,
+    /// L[i + m][i] at `[m - 1][k]` of step s (zero in chunk 0's warm-up), then its 1 / D[i] at
+    /// `[H][k]`.
+    backward: Steps,
+}
+
+/// One pass's entries, `unit` a step, each step stored once: a step whose entries are those of
+/// the step one factor period before it, bit for bit (where the four chunks' rows all lie where
+/// the factor repeats), reads that step's. A window's chunks then hold their ends' steps and one
+/// period's, a few KB, instead of a copy of the factor (about 300 KB on three layers).
+#[derive(Clone, Debug)]
+struct Steps {
+    unit: usize,
+    values: Vec<f64>,
+    /// Where step s's entries start in `values`.
+    at: Vec<usize>,
+}
+
+impl Steps {
+    /// The steps of `all` (`unit` entries each), sharing those that repeat with `period` steps.
+    fn new(all: &[f64], unit: usize, period: usize) -> Self {
+        let steps = all.len() / unit;
+        let step = |s: usize| &all[s * unit..(s + 1) * unit];
+        let (mut values, mut at) = (Vec::new(), Vec::with_capacity(steps));
+        for s in 0..steps {
+            if period > 0 && s >= period && same_bits(step(s), step(s - period)) {
+                at.push(at[s - period]);
+            } else {
+                at.push(values.len());
+                values.extend_from_slice(step(s));
+            }
+        }
+        Self { unit, values, at }
+    }
+
+    #[inline(always)]
+    fn step(&self, s: usize) -> &[f64] {
+        let at = self.at[s];
+        &self.values[at..at + self.unit]
+    }
 }
 
 impl Chunks {
@@ -64,25 +100,27 @@ impl Chunks {
             return None;
         }
         let (steps, w) = (warm + rows, hb + 1);
-        let mut chunks = Self {
-            warm,
-            rows,
-            forward: vec![0.0; steps * hb * LANES],
-            backward: vec![0.0; steps * hb * LANES],
-            inv_diag: vec![0.0; steps * LANES],
-        };
-        let (start, end) = (chunks.start(hb), chunks.end(n, hb));
+        let (start, end) = (move |k: usize| hb + k * rows, move |k: usize| n - hb - k * rows);
+        let (f_unit, b_unit) = (hb * LANES, (hb + 1) * LANES);
+        let mut forward = vec![0.0; steps * f_unit];
+        let mut backward = vec![0.0; steps * b_unit];
         for s in 0..steps {
             for k in (0..LANES).filter(|&k| k > 0 || s >= warm) {
                 let (i, j) = (start(k) + s - warm, end(k) + warm - 1 - s);
                 for m in 1..=hb {
-                    chunks.forward[(s * hb + m - 1) * LANES + k] = factor.lower[i * w + m];
-                    chunks.backward[(s * hb + m - 1) * LANES + k] = factor.below[j * w + m];
+                    forward[s * f_unit + (m - 1) * LANES + k] = factor.lower[i * w + m];
+                    backward[s * b_unit + (m - 1) * LANES + k] = factor.below[j * w + m];
                 }
-                chunks.inv_diag[s * LANES + k] = factor.inv_diag[j];
+                backward[s * b_unit + hb * LANES + k] = factor.inv_diag[j];
             }
         }
-        Some(chunks)
+        let period = factor.repeats.period();
+        Some(Self {
+            warm,
+            rows,
+            forward: Steps::new(&forward, f_unit, period),
+            backward: Steps::new(&backward, b_unit, period),
+        })
     }
 
     /// The forward pass's first row of chunk k.
@@ -350,20 +388,19 @@ impl BandLdlt {
         self.forward_head::<H>(x);
         let head: [f64; H] = x[..H].try_into().expect("H unknowns");
         let mut carry: Carry<V, H> = carry_of(head);
-        let entries = chunks.forward.chunks_exact(H * LANES);
-        for (s, r) in entries.clone().take(warm).enumerate() {
+        for s in 0..warm {
+            let r = chunks.forward.step(s);
             let b = std::array::from_fn(|k| if k == 0 { 0.0 } else { x[start(k) - warm + s] });
             step::<V, H>(b, r, &mut carry);
         }
         // Chunk 0 starts from the head itself.
         set_first_lane(&mut carry, head);
-        let main = &chunks.forward[warm * H * LANES..];
         let blocks = rows / H;
         let starts: [usize; LANES] = std::array::from_fn(&start);
         for block in 0..blocks {
             unrolled!(H, |s| {
                 let t = block * H + s;
-                let r = &main[t * H * LANES..(t + 1) * H * LANES];
+                let r = chunks.forward.step(warm + t);
                 let b = std::array::from_fn(|k| x[starts[k] + t]);
                 let v = ring_step::<V, H>(s, b, r, &mut carry);
                 for (k, vk) in v.into_iter().enumerate() {
@@ -372,7 +409,7 @@ impl BandLdlt {
             });
         }
         for t in blocks * H..rows {
-            let r = &main[t * H * LANES..(t + 1) * H * LANES];
+            let r = chunks.forward.step(warm + t);
             let b = std::array::from_fn(|k| x[start(k) + t]);
             let v = step::<V, H>(b, r, &mut carry);
             for (k, vk) in v.into_iter().enumerate() {
@@ -399,25 +436,18 @@ impl BandLdlt {
         self.backward_head::<H>(x);
         let head: [f64; H] = std::array::from_fn(|j| x[n - 1 - j]);
         let mut carry: Carry<V, H> = carry_of(head);
-        let entries = chunks
-            .backward
-            .chunks_exact(H * LANES)
-            .zip(chunks.inv_diag.chunks_exact(LANES));
-        for (s, (r, d)) in entries.clone().take(warm).enumerate() {
+        for s in 0..warm {
+            let (r, d) = chunks.backward.step(s).split_at(H * LANES);
             let y = std::array::from_fn(|k| if k == 0 { 0.0 } else { x[end(k) + warm - 1 - s] * d[k] });
             step::<V, H>(y, r, &mut carry);
         }
         set_first_lane(&mut carry, head);
-        let (main, diag) = (&chunks.backward[warm * H * LANES..], &chunks.inv_diag[warm * LANES..]);
         let blocks = rows / H;
         let ends: [usize; LANES] = std::array::from_fn(&end);
         for block in 0..blocks {
             unrolled!(H, |s| {
                 let t = block * H + s;
-                let (r, d) = (
-                    &main[t * H * LANES..(t + 1) * H * LANES],
-                    &diag[t * LANES..(t + 1) * LANES],
-                );
+                let (r, d) = chunks.backward.step(warm + t).split_at(H * LANES);
                 let y = std::array::from_fn(|k| x[ends[k] - 1 - t] * d[k]);
                 let v = ring_step::<V, H>(s, y, r, &mut carry);
                 for (k, vk) in v.into_iter().enumerate() {
@@ -426,10 +456,7 @@ impl BandLdlt {
             });
         }
         for t in blocks * H..rows {
-            let (r, d) = (
-                &main[t * H * LANES..(t + 1) * H * LANES],
-                &diag[t * LANES..(t + 1) * LANES],
-            );
+            let (r, d) = chunks.backward.step(warm + t).split_at(H * LANES);
             let y = std::array::from_fn(|k| x[end(k) - 1 - t] * d[k]);
             let v = step::<V, H>(y, r, &mut carry);
             for (k, vk) in v.into_iter().enumerate() {
@@ -455,6 +482,39 @@ mod tests {
     use super::*;
     use crate::model::numerics::avx::twins;
     use crate::model::numerics::banded::same_bits;
+
+    /// A periodic factor's chunks store each step once: the steps that repeat with the factor's
+    /// period read the earlier step's entries, and the solve is that of the chunks that store
+    /// every step, bit for bit; the stored entries shrink to a few periods' (a band of half-band
+    /// 4 repeating every 5 rows, but near its ends).
+    #[test]
+    fn the_chunks_store_a_repeating_step_once() {
+        let (n, hb, p) = (1203, 4, 5);
+        let mut a = SymBand::with_half_band(n, hb);
+        for i in 0..n {
+            let end = if i < 7 || i + 7 > n { 0.3 } else { 0.0 };
+            a.add(i, i, 30.0 + ((i % p) as f64).sin() + end);
+            for d in 1..=hb.min(n - 1 - i) {
+                a.add(i, i + d, 1.0 / (2.0 + d as f64 + ((i % p) as f64).cos()));
+            }
+        }
+        let shared = BandLdlt::factor_periodic(&a, p).unwrap().interleaved(60);
+        let every = BandLdlt::factor(&a).unwrap().interleaved(60);
+        let (s, e) = (shared.chunks.as_ref().unwrap(), every.chunks.as_ref().unwrap());
+        let stored = |c: &Chunks| c.forward.values.len() + c.backward.values.len();
+        assert_eq!(stored(e), (s.warm + s.rows) * (2 * hb + 1) * LANES);
+        assert!(
+            stored(s) * 4 < stored(e),
+            "{} of {} entries stored",
+            stored(s),
+            stored(e)
+        );
+        let b: Vec<f64> = (0..n).map(|i| (0.37 * i as f64).sin()).collect();
+        let (mut x, mut y) = (b.clone(), b);
+        shared.solve_in_place(&mut x);
+        every.solve_in_place(&mut y);
+        assert!(same_bits(&x, &y));
+    }
 
     /// The chunked solve in two SSE2 registers and in one AVX register give the same bits, on
     /// half-bands 3 to 6, with chunks of whole blocks of H steps (255 rows at 3, 612 at 6) and
