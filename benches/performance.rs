@@ -538,6 +538,11 @@ fn main() {
         memory_rows();
         return;
     }
+    // `cargo bench --bench performance -- varying`: the varying communication steps' row alone.
+    if std::env::args().skip(1).any(|a| a == "varying") {
+        varying_steps();
+        return;
+    }
     // `cargo bench --bench performance -- contact`: the contact laws' rows alone.
     if std::env::args().skip(1).any(|a| a == "contact") {
         contact_rows();

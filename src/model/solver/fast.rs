@@ -118,8 +118,7 @@ impl FastStepper {
             Band::Whole => factor.inverse_band(width, pad),
             Band::OnDemand => factor.inverse_on_demand(width, pad),
         };
-        // The chunks' warm-up spans twice the inverse's decay width: their carries' error dies out.
-        let factor = factor.interleaved(2 * width);
+        let factor = interleaved_for(sys, &nm, factor, width);
         let (n, axles, vehicles) = (sys.track.dofs(), sys.train.axles(), sys.train.vehicles);
         let coupling = sys
             .law
@@ -191,7 +190,7 @@ impl FastStepper {
             Band::OnDemand => factor.reuse_on_demand(&mut self.inverse, width, pad),
         }
         // As in new: a step's factor must not depend on whether its stepper was built or renewed.
-        (self.nm, self.factor) = (nm, factor.interleaved(2 * width));
+        (self.nm, self.factor) = (nm, interleaved_for(sys, &nm, factor, width));
         self.open_layers.forget();
         Ok(())
     }
@@ -561,6 +560,19 @@ impl FastStepper {
     }
 }
 
+/// The factor solving in interleaved chunks for a step length in use (dt / 2^k, which runs for
+/// many steps), with a warm-up of twice the inverse's decay width (their carries' error dies
+/// out); any other length (a call's shortened last step, a retry's substeps) serves a step or a
+/// few, which would not pay for laying the chunks out, and keeps the one chain. The choice
+/// depends on the step length alone, so a step's bits do not depend on the calls before it.
+fn interleaved_for(sys: &System, nm: &Newmark, factor: BandLdlt, width: usize) -> BandLdlt {
+    if sys.refinement.is_halving(nm.h) {
+        factor.interleaved(2 * width)
+    } else {
+        factor
+    }
+}
+
 /// Entry (i, k) of each of a vehicle's blocks [T0, T1, T2], read through a reference (an array's
 /// `map` would copy the three 4x4 blocks first: 384 bytes per axle pair, twice a step).
 #[inline(always)]
@@ -730,8 +742,9 @@ mod tests {
     /// wrong carry twice the inverse's decay width early, four chunks side by side in vector
     /// registers) against the one chain of a fresh factor, for right-hand sides that fill the
     /// track, sit on a chunk boundary, or are one nonzero entry: the 8-car window on the
-    /// continuous, two-layer and three-layer supports and the paper's section, at dt and a
-    /// shorter step, all chunked. They agree to a rounding of the peak (the chunk
+    /// continuous, two-layer and three-layer supports and the paper's section at dt, and the
+    /// windows at dt / 4 (a step in use: chunked), and the section at 0.37 dt (a call's shortened
+    /// last step: the one chain). They agree to a rounding of the peak (the chunk
     /// starts' carries have decayed to 1e-34 of it; where the one chain carries a tail below a
     /// rounding of the peak into a chunk, the chunk may round it differently); a chunk started
     /// without its warm-up misses its carry by the whole response.
@@ -769,7 +782,7 @@ mod tests {
                 true,
             ),
             (Config::default(), 1e-4, true),
-            (Config::default(), 0.37e-4, true),
+            (Config::default(), 0.37e-4, false),
         ];
         for (config, h, chunked) in cases {
             let sys = System::new(&config).unwrap();
