@@ -517,35 +517,25 @@ fn exponent(points: &[(f64, f64)]) -> f64 {
 fn main() {
     println!("| measurement | value |");
     println!("| --- | --- |");
-    // `cargo bench --bench performance -- window`: the endless track's rows alone (the whole
-    // table takes minutes), e.g. to compare two builds back to back.
-    if std::env::args().skip(1).any(|a| a == "window") {
-        window_rows();
-        return;
-    }
-    // `cargo bench --bench performance -- route`: the route's rows alone.
-    if std::env::args().skip(1).any(|a| a == "route") {
-        route_rows();
-        return;
-    }
-    // `cargo bench --bench performance -- timoshenko`: the Timoshenko rail's rows alone.
-    if std::env::args().skip(1).any(|a| a == "timoshenko") {
-        timoshenko_rail();
-        return;
-    }
-    // `cargo bench --bench performance -- memory`: the memory rows alone.
-    if std::env::args().skip(1).any(|a| a == "memory") {
-        memory_rows();
-        return;
-    }
-    // `cargo bench --bench performance -- varying`: the varying communication steps' row alone.
-    if std::env::args().skip(1).any(|a| a == "varying") {
-        varying_steps();
-        return;
-    }
-    // `cargo bench --bench performance -- contact`: the contact laws' rows alone.
-    if std::env::args().skip(1).any(|a| a == "contact") {
-        contact_rows();
+    // `cargo bench --bench performance -- <group>`: one group's rows alone (the whole table
+    // takes minutes), e.g. to compare two builds back to back: the endless track's (window), the
+    // route's, the Timoshenko rail's, the memory rows, the varying communication steps' row, the
+    // contact laws' rows.
+    let groups: [(&str, fn()); 6] = [
+        ("window", window_rows),
+        ("route", route_rows),
+        ("timoshenko", timoshenko_rail),
+        ("memory", memory_rows),
+        ("varying", varying_steps),
+        ("contact", || {
+            contact_rows();
+        }),
+    ];
+    if let Some((_, rows)) = groups
+        .iter()
+        .find(|(name, _)| std::env::args().skip(1).any(|a| a == *name))
+    {
+        rows();
         return;
     }
     for contact in [ContactModel::TwoWayHertz, ContactModel::Rigid] {
