@@ -153,22 +153,19 @@ trait Lanes: Copy {
 type Carry<V, const H: usize> = [V; H];
 
 /// One step of the four chunks: v = b - Σ_m r_m x_m, the farthest term subtracted first and the
-/// nearest last, as the one chain does; the carry moves on by one row.
+/// nearest last, as the one chain does; the carry moves on by one row (step 0 of a block, its
+/// carry then rotated back to the order it started in).
 #[inline(always)]
 fn step<V: Lanes, const H: usize>(b: [f64; LANES], entries: &[f64], carry: &mut Carry<V, H>) -> [f64; LANES] {
-    let entries = &entries[..H * LANES];
-    let mut v = V::new(b);
-    for m in (1..=H).rev() {
-        v = v.minus_product(V::load(&entries[(m - 1) * LANES..m * LANES]), carry[H - m]);
-    }
+    let v = ring_step::<V, H>(0, b, entries, carry);
     // Built whole, not shifted in place (copy_within calls memmove): the carry stays in registers.
-    *carry = std::array::from_fn(|j| if j + 1 < H { carry[j + 1] } else { v });
-    v.lanes()
+    *carry = std::array::from_fn(|j| carry[(j + 1) % H]);
+    v
 }
 
 /// Step `s` of a block of H steps that leaves the carry where it is and writes each new row over
 /// the oldest (x[i - m] in slot (H - m + s) mod H): after the block the slots are in `step`'s
-/// order again. The same operations as `step`.
+/// order again (`carry[H - m]` holding x[i - m]).
 #[inline(always)]
 fn ring_step<V: Lanes, const H: usize>(
     s: usize,
