@@ -3,10 +3,12 @@
 //!
 //! Both compile the same Rust: each lane of a vector operation rounds as the scalar operation
 //! would, and neither uses a fused multiply-add (FMA is not enabled, and Rust never contracts a
-//! product and a sum on its own), so the two give the same bits on every input; the tests check
-//! each kernel's twins against each other. Only the width of the registers differs: AVX halves
-//! the instructions of the loops that stream the track's vectors (the Newmark load's lane groups,
-//! the predictors, the corrector, the columns of A⁻¹ added under the axles).
+//! product and a sum on its own), so the two give the same bits on every input; each kernel's
+//! tests run both twins against the same reference ([`twins!`]). Only the width of the registers
+//! differs: AVX halves the instructions of the loops that stream the track's vectors (the Newmark
+//! load's lane groups, the predictors, the corrector, the columns of A⁻¹ added under the axles).
+//! The chunked solve has a twin of its own (`banded::chunked`), whose AVX side keeps its four
+//! chunks in one 256-bit register instead of two 128-bit ones.
 //!
 //! The CPU's features are read through `is_x86_feature_detected!`, which caches them in the
 //! standard library once per process.
