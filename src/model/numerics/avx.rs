@@ -4,7 +4,7 @@
 //! Both compile the same Rust: each lane of a vector operation rounds as the scalar operation
 //! would, and neither uses a fused multiply-add (FMA is not enabled, and Rust never contracts a
 //! product and a sum on its own), so the two give the same bits on every input; each kernel's
-//! tests run both twins against the same reference ([`twins!`]). Only the width of the registers
+//! tests run both twins against the same reference (`twins!`). Only the width of the registers
 //! differs: AVX halves the instructions of the loops that stream the track's vectors (the Newmark
 //! load's lane groups, the predictors, the corrector, the columns of A⁻¹ added under the axles).
 //! The chunked solve has a twin of its own (`banded::chunked`), whose AVX side keeps its four
